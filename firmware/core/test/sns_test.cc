@@ -1,0 +1,175 @@
+// SNS against a brute-force solution of the same small QP: every assignment of each joint to
+// free / lower bound / upper bound, the equality-constrained problem solved with Eigen (KKT
+// system), the cheapest feasible one kept.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "pcc_sns.h"
+#include "test_util.h"
+
+namespace {
+
+using pcc_test::MatX;
+using pcc_test::VecX;
+
+struct Qp {
+  MatX J, W;
+  VecX xd, qn, lo, hi;
+};
+
+double Cost(const Qp& p, const VecX& qd) { return 0.5 * (qd - p.qn).dot(p.W * (qd - p.qn)); }
+
+// Returns +inf cost if no assignment is feasible.
+double BruteForce(const Qp& p, VecX* best) {
+  const int n = static_cast<int>(p.W.rows()), m = static_cast<int>(p.J.rows());
+  double best_cost = std::numeric_limits<double>::infinity();
+  int total = 1;
+  for (int i = 0; i < n; ++i) total *= 3;
+  for (int code = 0; code < total; ++code) {
+    std::vector<int> side(n);
+    int c = code, nf = 0;
+    for (int i = 0; i < n; ++i) {
+      side[i] = c % 3 - 1;
+      c /= 3;
+      nf += side[i] == 0;
+    }
+    if (nf < m) continue;
+    // KKT: [W E^T... ] solved as min over qd with J qd = xd and qd_i = bound for saturated i
+    const int ns = n - nf;
+    MatX A = MatX::Zero(m + ns, n);
+    VecX b(m + ns);
+    A.topRows(m) = p.J;
+    b.head(m) = p.xd;
+    int r = m;
+    for (int i = 0; i < n; ++i) {
+      if (side[i] == 0) continue;
+      A(r, i) = 1.0;
+      b(r) = side[i] < 0 ? p.lo(i) : p.hi(i);
+      ++r;
+    }
+    MatX K = MatX::Zero(n + m + ns, n + m + ns);
+    K.topLeftCorner(n, n) = p.W;
+    K.topRightCorner(n, m + ns) = A.transpose();
+    K.bottomLeftCorner(m + ns, n) = A;
+    VecX rhs(n + m + ns);
+    rhs.head(n) = p.W * p.qn;
+    rhs.tail(m + ns) = b;
+    Eigen::FullPivLU<MatX> lu(K);
+    if (lu.rank() < K.rows()) continue;
+    const VecX qd = lu.solve(rhs).head(n);
+    bool ok = true;
+    for (int i = 0; i < n; ++i) ok = ok && qd(i) >= p.lo(i) - 1e-9 && qd(i) <= p.hi(i) + 1e-9;
+    if (!ok) continue;
+    const double cost = Cost(p, qd);
+    if (cost < best_cost) {
+      best_cost = cost;
+      *best = qd;
+    }
+  }
+  return best_cost;
+}
+
+TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), wide(0.2, 1.5);
+  int checked = 0, saturated = 0, greedy_dead_end = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 4 + trial % 3;            // 4..6 joints
+    const int m = 1 + trial % (n - 1);      // at least one degree of redundancy
+    Qp p;
+    p.J = MatX::NullaryExpr(m, n, [&] { return u(rng); });
+    const MatX B = MatX::NullaryExpr(n, n, [&] { return u(rng); });
+    p.W = B * B.transpose() + 0.05 * MatX::Identity(n, n);  // full, not diagonal
+    p.xd = VecX::NullaryExpr(m, [&] { return 2.0 * u(rng); });
+    p.qn = VecX::Zero(n);
+    if (trial % 2) p.qn = VecX::NullaryExpr(n, [&] { return u(rng); });
+    p.lo = VecX::NullaryExpr(n, [&] { return -wide(rng); });
+    p.hi = VecX::NullaryExpr(n, [&] { return wide(rng); });
+    VecX ref(n);
+    const double ref_cost = BruteForce(p, &ref);
+    if (!std::isfinite(ref_cost)) continue;  // infeasible QP, covered below
+
+    pcc_mat_t Jm = pcc_test::FromEigen(p.J), Wm = pcc_test::FromEigen(p.W);
+    pcc_sns_problem_t prob{&Jm, &Wm, p.xd.data(), p.qn.data(), p.lo.data(), p.hi.data(), 0.0};
+    pcc_sns_result_t res;
+    pcc_sns_ws_t ws;
+    VecX qd(n);
+    ASSERT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_OK) << "trial " << trial;
+    if (res.status == PCC_SNS_RANK_DEFICIENT) {
+      ++greedy_dead_end;
+      continue;
+    }
+    // feasibility: task equation and bounds
+    EXPECT_LT((p.J * qd - p.xd).norm(), 1e-10) << "trial " << trial;
+    for (int i = 0; i < n; ++i) {
+      EXPECT_GE(qd(i), p.lo(i) - 1e-12);
+      EXPECT_LE(qd(i), p.hi(i) + 1e-12);
+    }
+    // optimality: same cost as brute force
+    EXPECT_NEAR(Cost(p, qd), ref_cost, 1e-9 * (1 + ref_cost)) << "trial " << trial;
+    ++checked;
+    saturated += res.status == PCC_SNS_SATURATED;
+  }
+  // The basic algorithm stops once rank(J_F) < m even where a feasible point exists (a known
+  // limit of greedy saturation, sec. 2.1.2); with this seed 3 of 224 feasible problems do so.
+  // Every other answer must be the exact optimum (checked above).
+  EXPECT_LE(greedy_dead_end, 3);
+  EXPECT_GT(checked, 200);
+  EXPECT_GT(saturated, 50);  // the bounds were really exercised
+}
+
+TEST(Sns, FreeSolutionEqualsWeightedPseudoinverse) {
+  MatX J(2, 4);
+  J << 1, 0.5, 0.2, 0, 0, 1, 0.3, 1;
+  const MatX W = VecX::LinSpaced(4, 1, 4).asDiagonal();
+  const VecX xd = (VecX(2) << 0.1, -0.2).finished();
+  const VecX lo = VecX::Constant(4, -10), hi = VecX::Constant(4, 10);
+  pcc_mat_t Jm = pcc_test::FromEigen(J), Wm = pcc_test::FromEigen(W);
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  pcc_sns_result_t res;
+  pcc_sns_ws_t ws;
+  VecX qd(4);
+  ASSERT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_OK);
+  EXPECT_EQ(res.status, PCC_SNS_FREE);
+  const MatX Wi = W.inverse();
+  const VecX expect = Wi * J.transpose() * MatX(J * Wi * J.transpose()).ldlt().solve(xd);
+  EXPECT_LT((qd - expect).norm(), 1e-13);
+}
+
+TEST(Sns, ReportsRankDeficiencyWhenTooManyJointsSaturate) {
+  MatX J(2, 3);
+  J << 1, 1, 1, 1, -1, 0.5;
+  const MatX W = MatX::Identity(3, 3);
+  const VecX xd = (VecX(2) << 3.0, 0.0).finished();
+  const VecX lo = VecX::Constant(3, -0.1), hi = VecX::Constant(3, 0.1);
+  pcc_mat_t Jm = pcc_test::FromEigen(J), Wm = pcc_test::FromEigen(W);
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  pcc_sns_result_t res;
+  pcc_sns_ws_t ws;
+  VecX qd(3);
+  ASSERT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_OK);
+  EXPECT_EQ(res.status, PCC_SNS_RANK_DEFICIENT);
+  EXPECT_TRUE(qd.allFinite());
+}
+
+TEST(Sns, RejectsBadArguments) {
+  MatX J = MatX::Identity(2, 3);
+  const MatX W = MatX::Identity(3, 3);
+  VecX xd = VecX::Zero(2), lo = VecX::Constant(3, -1), hi = VecX::Constant(3, 1);
+  pcc_mat_t Jm = pcc_test::FromEigen(J), Wm = pcc_test::FromEigen(W);
+  pcc_sns_result_t res;
+  pcc_sns_ws_t ws;
+  VecX qd(3);
+  lo(1) = 2.0;  // lo > hi
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  EXPECT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_ERR_ARG);
+  lo(1) = -1.0;
+  xd(0) = NAN;
+  EXPECT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_ERR_NONFINITE);
+  xd(0) = 0.0;
+  Wm.a[0][0] = -1.0;
+  EXPECT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_ERR_NOT_PD);
+}
+
+}  // namespace
