@@ -1,0 +1,226 @@
+// pcc-plan: offline planner CLI. Exit codes: 0 done, 1 planning did not complete, 2 bad input.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "errors.h"
+#include "initial_config.h"
+#include "instantaneous.h"
+#include "output_files.h"
+#include "plan_export.h"
+#include "report.h"
+#include "task_file.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: pcc-plan MODE TASK.yaml [options]
+
+Plans a joint manipulation path (joint angles and compliances) that realizes the task path of
+TASK.yaml (position and compliance over normalized time t in [0, 1]); schema: docs/task_format.md.
+
+modes:
+  init            admissible initial configuration q0 with f(q0) = x(0): analytic for 3R
+                  particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
+  instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
+                  with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
+
+options:
+  --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...
+  --csv FILE.csv        one row per sample: t, q_p.., q_c.., phi_p.., phi_c.., x.., extras
+  --out PLAN.lcm        the plan resampled at the runtime rate, an LCM log (completed paths only)
+  --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J)
+  --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
+  --elbow up|down       override initial.elbow (3R arms)
+  -h, --help            this text
+
+Outputs appear whole or not at all. Exit status: 0 completed, 1 the path terminated before
+t = 1 (outputs still written, except --out), 2 bad input or usage (one line on stderr).
+)";
+
+struct Args {
+  std::string mode, task, summary, csv, out, plot;
+  std::optional<double> psi;
+  std::optional<std::string> elbow;
+};
+
+double ParseAngle(const std::string& s) {
+  // same syntax as the task file: a number or k*pi/d
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() && *end == '\0' && std::isfinite(v)) return v;
+  double k = 1.0, d = 1.0;
+  std::string t = s;
+  bool neg = false;
+  if (!t.empty() && t[0] == '-') {
+    neg = true;
+    t = t.substr(1);
+  }
+  const size_t p = t.find("pi");
+  if (p == std::string::npos) throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + s + "'");
+  std::string pre = t.substr(0, p), post = t.substr(p + 2);
+  if (!pre.empty() && pre.back() == '*') pre.pop_back();
+  if (!pre.empty()) k = std::stod(pre);
+  if (!post.empty()) {
+    if (post[0] != '/') throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + s + "'");
+    d = std::stod(post.substr(1));
+  }
+  return (neg ? -1.0 : 1.0) * k * M_PI / d;
+}
+
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* name) -> std::string {
+      if (i + 1 >= argc) throw pcc::InputError(std::string(name) + " needs a value");
+      return argv[++i];
+    };
+    if (s == "-h" || s == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (s == "--summary") a.summary = value("--summary");
+    else if (s == "--csv") a.csv = value("--csv");
+    else if (s == "--out") a.out = value("--out");
+    else if (s == "--plot") a.plot = value("--plot");
+    else if (s == "--psi") {
+      try {
+        a.psi = ParseAngle(value("--psi"));
+      } catch (const std::logic_error&) {
+        throw pcc::InputError("--psi: expected a number or k*pi/d");
+      }
+    } else if (s == "--elbow") {
+      a.elbow = value("--elbow");
+      if (*a.elbow != "up" && *a.elbow != "down") throw pcc::InputError("--elbow: expected up or down, got '" + *a.elbow + "'");
+    } else if (!s.empty() && s[0] == '-') throw pcc::InputError("unknown option '" + s + "' (see --help)");
+    else pos.push_back(s);
+  }
+  if (pos.size() != 2) throw pcc::InputError("expected MODE and TASK.yaml (see --help)");
+  a.mode = pos[0];
+  a.task = pos[1];
+  if (a.mode != "init" && a.mode != "instantaneous") {
+    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init or instantaneous; see --help)");
+  }
+  return a;
+}
+
+std::string ToolsDir() {
+  if (const char* env = std::getenv("PCC_TOOLS_DIR")) return env;
+  return PCC_TOOLS_DIR;
+}
+
+// Runs tools/plot_plan.py; throws InputError with its last stderr line on failure.
+void RunPlot(const std::string& csv, const std::string& summary, const std::string& out) {
+  const std::string script = ToolsDir() + "/plot_plan.py";
+  const pid_t pid = fork();
+  if (pid < 0) throw pcc::InputError("plot: fork failed");
+  if (pid == 0) {
+    execlp("python3", "python3", script.c_str(), "--csv", csv.c_str(), "--summary", summary.c_str(), "--out",
+           out.c_str(), static_cast<char*>(nullptr));
+    std::perror("python3");
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw pcc::InputError("plot: " + script + " failed");
+}
+
+int Run(const Args& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  pcc::TaskSpec spec = pcc::LoadTaskFile(args.task);
+  if (args.psi || args.elbow) {
+    if (spec.initial.mode == pcc::InitialSpec::Mode::kExplicit) {
+      throw pcc::InputError("--psi/--elbow apply to elbow/psi starts; the task file gives q0");
+    }
+    spec.initial.mode = pcc::InitialSpec::Mode::kAnalytic3R;
+    if (args.psi) spec.initial.psi = *args.psi;
+    if (args.elbow) spec.initial.elbow_up = *args.elbow == "up";
+  }
+  const pcc::Model model(spec.arm, spec.m_p, spec.arm_name);
+  const pcc::VectorXd x0 = spec.path->X(0.0);
+  pcc::InitialResult init;
+  switch (spec.initial.mode) {
+    case pcc::InitialSpec::Mode::kAnalytic3R:
+      init = pcc::Analytic3R(model, x0, spec.initial.psi, spec.initial.elbow_up);
+      break;
+    case pcc::InitialSpec::Mode::kExplicit:
+      init = pcc::ProjectNewton(model, x0, spec.initial.q0, spec.initial.hold);
+      break;
+    case pcc::InitialSpec::Mode::kNone:
+      throw pcc::InputError(args.task + ": initial: missing (give elbow/psi for a 3R arm, or q0)");
+  }
+
+  pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
+  pcc::PathResult path;
+  if (args.mode == "init") {
+    path.status = pcc::PathStatus::kCompleted;
+    pcc::ModelWorkspace ws;
+    path.samples.push_back({0.0, init.q, pcc::VectorXd::Zero(model.n()), model.JacobianCondition(init.q, &ws),
+                            init.task_error, 0});
+    path.max_task_error = init.task_error;
+  } else {
+    path = pcc::PlanInstantaneous(model, *spec.path, &solver, init.q, spec.integrator);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  pcc::OutputSet outputs;
+  nlohmann::json summary = pcc::Summary(spec, model, init, path, wall);
+  summary["mode"] = args.mode;
+  const bool completed = path.status == pcc::PathStatus::kCompleted;
+  if (!args.out.empty()) {
+    if (!completed) {
+      std::cerr << "pcc-plan: " << pcc::PathStatusName(path.status) << " at t = " << path.t_end
+                << "; no plan written to " << args.out << "\n";
+    } else {
+      const pcc::PlanExportInfo info = pcc::WritePlan(outputs.Add(args.out), model, *spec.path, &solver, path,
+                                                      spec.execution, spec.integrator.task_tol);
+      summary["plan"] = {{"file", args.out},           {"samples", info.sample_count},
+                         {"dt_us", info.dt_us},        {"samples_crc32", info.samples_crc32},
+                         {"max_task_error", info.max_task_error}};
+    }
+  }
+  const std::string csv_text = pcc::PathCsv(model, *spec.path, path);
+  const std::string summary_text = summary.dump(2) + "\n";
+  std::string csv_path, summary_path;
+  if (!args.csv.empty()) pcc::WriteText(csv_path = outputs.Add(args.csv), csv_text);
+  if (!args.summary.empty()) pcc::WriteText(summary_path = outputs.Add(args.summary), summary_text);
+  if (!args.plot.empty()) {
+    // the plot reads the CSV and summary; use temporaries when they were not requested
+    pcc::OutputSet scratch;
+    if (csv_path.empty()) pcc::WriteText(csv_path = scratch.Add(args.plot + ".csv"), csv_text);
+    if (summary_path.empty()) pcc::WriteText(summary_path = scratch.Add(args.plot + ".json"), summary_text);
+    RunPlot(csv_path, summary_path, outputs.Add(args.plot));
+  }
+  outputs.Commit();
+
+  std::fprintf(stderr, "pcc-plan %s: %s, t_end = %.6g, cost = %.6g, max task error = %.3g, %zu events, %.2f s\n",
+               args.mode.c_str(), pcc::PathStatusName(path.status), path.t_end, path.cost, path.max_task_error,
+               path.events.size(), wall);
+  if (!completed) std::fprintf(stderr, "pcc-plan: %s\n", path.reason.c_str());
+  return completed ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(ParseArgs(argc, argv));
+  } catch (const pcc::InputError& e) {
+    std::fprintf(stderr, "pcc-plan: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pcc-plan: internal error: %s\n", e.what());
+    return 3;
+  }
+}

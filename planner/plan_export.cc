@@ -1,0 +1,127 @@
+#include "plan_export.h"
+
+#include <lcm/eventlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "errors.h"
+
+extern "C" {
+#include "pcc_crc32.h"
+#include "pcc_plan_header_t.h"
+#include "pcc_plan_sample_t.h"
+}
+
+namespace pcc {
+namespace {
+
+// q(t) on [samples[k].t, samples[k+1].t] by cubic Hermite interpolation.
+VectorXd Hermite(const PathSample& a, const PathSample& b, double t) {
+  const double h = b.t - a.t, s = (t - a.t) / h;
+  const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+  const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+  return h00 * a.q + h10 * h * a.qd + h01 * b.q + h11 * h * b.qd;
+}
+
+void WriteEvent(lcm_eventlog_t* log, const char* channel, int64_t utime, std::vector<uint8_t>& buf) {
+  lcm_eventlog_event_t ev{};
+  ev.timestamp = utime;
+  ev.channellen = static_cast<int32_t>(std::strlen(channel));
+  ev.channel = const_cast<char*>(channel);
+  ev.datalen = static_cast<int32_t>(buf.size());
+  ev.data = buf.data();
+  if (lcm_eventlog_write_event(log, &ev) != 0) throw InputError("plan: write failed");
+}
+
+}  // namespace
+
+PlanExportInfo WritePlan(const std::string& path, const Model& model, const TaskPath& task,
+                         VelocitySolver* solver, const PathResult& result, const ExecutionSpec& exec,
+                         double task_tol, int homotopy_class) {
+  if (result.status != PathStatus::kCompleted || result.samples.size() < 2) {
+    throw InputError("plan: the path did not complete; no plan written");
+  }
+  PlanExportInfo info;
+  info.dt_us = std::lround(1e6 / exec.rate_hz);
+  if (info.dt_us < 1) throw InputError("execution.rate_hz: above 1 MHz");
+  const double T = exec.duration_s;
+  info.sample_count = std::lround(T * 1e6 / info.dt_us) + 1;
+  const int n = model.n(), m = model.m();
+
+  std::vector<std::vector<uint8_t>> encoded;
+  encoded.reserve(info.sample_count);
+  uint32_t crc = 0;
+  size_t seg = 0;
+  std::vector<PathSample> resampled;
+  resampled.reserve(info.sample_count);
+  for (long k = 0; k < info.sample_count; ++k) {
+    const double t = std::min(1.0, static_cast<double>(k) * info.dt_us * 1e-6 / T);
+    while (seg + 2 < result.samples.size() && result.samples[seg + 1].t < t) ++seg;
+    VectorXd q = Hermite(result.samples[seg], result.samples[seg + 1], t);
+    q = q.cwiseMax(model.q_min()).cwiseMin(model.q_max());
+    if (solver->Correct(task.X(t), task_tol, 20, &q) < 0) {
+      throw InputError("plan: resampled configuration at t = " + std::to_string(t) + " does not converge");
+    }
+    VectorXd qd;
+    pcc_sns_result_t res;
+    solver->Solve(q, task.XDot(t), info.dt_us * 1e-6 / T, nullptr, &qd, &res);
+    const VectorXd x = task.X(t), xd = task.XDot(t);
+    const VectorXd phi = model.Actuator(q);
+    info.max_task_error = std::max(info.max_task_error, model.TaskError(q, x).norm());
+
+    pcc_plan_sample_t s{};
+    s.index = k;
+    s.utime = k * info.dt_us;
+    s.t = t;
+    for (int i = 0; i < n; ++i) {
+      s.q[i] = q(i);
+      s.q_dot[i] = qd(i) / T;
+      s.phi[i] = phi(i);
+    }
+    for (int i = 0; i < m; ++i) {
+      s.x[i] = x(i);
+      s.x_dot[i] = xd(i) / T;
+    }
+    std::vector<uint8_t> buf(pcc_plan_sample_t_encoded_size(&s));
+    pcc_plan_sample_t_encode(buf.data(), 0, static_cast<int>(buf.size()), &s);
+    crc = pcc_crc32_update(crc, buf.data(), buf.size());
+    encoded.push_back(std::move(buf));
+  }
+  info.samples_crc32 = crc;
+
+  pcc_plan_header_t h{};
+  h.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                std::chrono::system_clock::now().time_since_epoch()).count();
+  h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
+  std::strncpy(reinterpret_cast<char*>(h.arm_name), model.arm_name().c_str(), sizeof h.arm_name - 1);
+  h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&model.arm()));
+  h.n_joints = model.n_p();
+  h.m_p = model.m_p();
+  h.n_q = n;
+  h.m_x = m;
+  h.dt_us = info.dt_us;
+  h.sample_count = info.sample_count;
+  h.duration_s = T;
+  h.cost = result.cost;
+  h.homotopy_class = homotopy_class;
+  h.samples_crc32 = static_cast<int32_t>(crc);
+  std::vector<uint8_t> hb(pcc_plan_header_t_encoded_size(&h));
+  pcc_plan_header_t_encode(hb.data(), 0, static_cast<int>(hb.size()), &h);
+
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "w");
+  if (!log) throw InputError(path + ": cannot create plan log");
+  try {
+    WriteEvent(log, "PCC_PLAN_HEADER", 0, hb);
+    for (long k = 0; k < info.sample_count; ++k) WriteEvent(log, "PCC_PLAN_SAMPLE", k * info.dt_us, encoded[k]);
+  } catch (...) {
+    lcm_eventlog_destroy(log);
+    throw;
+  }
+  lcm_eventlog_destroy(log);
+  return info;
+}
+
+}  // namespace pcc

@@ -1,0 +1,19 @@
+// Summary JSON and CSV of a planned path (docs/outputs.md).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "initial_config.h"
+#include "instantaneous.h"
+
+namespace pcc {
+
+// Keys: status, t_end, cost, max_task_error, q0, q1, events, plus arm/task/criterion context.
+nlohmann::json Summary(const TaskSpec& spec, const Model& model, const InitialResult& init,
+                       const PathResult& path, double wall_time_s);
+
+// Header t,q_p1..,q_c1..,phi_p1..,phi_c1.., then x_1..x_m, task_error, cond_J, saturated.
+std::string PathCsv(const Model& model, const TaskPath& task, const PathResult& path);
+
+}  // namespace pcc

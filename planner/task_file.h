@@ -1,0 +1,55 @@
+// The task file: YAML description of the arm, the task path, the redundancy criterion, the
+// initial configuration and execution settings. Schema: docs/task_format.md.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model.h"
+#include "task_path.h"
+
+namespace pcc {
+
+struct InitialSpec {
+  enum class Mode { kNone, kAnalytic3R, kExplicit };
+  Mode mode = Mode::kNone;
+  double psi = 0.0;        // end-effector orientation, rad (analytic 3R)
+  bool elbow_up = true;    // elbow-up is q_p2 < 0
+  VectorXd q0;             // explicit start, q order, rad; projected onto x(0)
+  std::vector<int> hold;   // 0-based indices into q held fixed during the projection
+};
+
+struct ExecutionSpec {
+  double duration_s = 10.0;  // wall time for t in [0, 1]
+  double rate_hz = 1000.0;   // runtime tick rate = plan sample rate
+};
+
+struct IntegratorSpec {
+  double step_tol = 1e-7;    // local error bound of the adaptive step, per coordinate
+  double task_tol = 1e-10;   // Newton stops when |f(q) - x(t)| is below this
+  double cond_max = 1e8;     // total Jacobian condition number treated as singular
+  double dt_max = 2e-3;      // largest step in normalized time
+  double dt_min = 1e-11;     // a step this small means the path cannot advance
+};
+
+struct TaskSpec {
+  std::string file;
+  std::string name;
+  std::string arm_name;
+  pcc_arm_t arm{};
+  int m_p = 2;
+  std::unique_ptr<TaskPath> path;
+  Criterion criterion = Criterion::kActuator;
+  VectorXd diagonal_weights;  // kDiagonal only
+  InitialSpec initial;
+  ExecutionSpec execution;
+  IntegratorSpec integrator;
+};
+
+// Parses and validates a task file; throws InputError("FILE: where: what") on any problem.
+TaskSpec LoadTaskFile(const std::string& path);
+// Same from YAML text (tests); `origin` names it in messages.
+TaskSpec ParseTaskText(const std::string& text, const std::string& origin);
+
+}  // namespace pcc

@@ -1,0 +1,154 @@
+#include "task_path.h"
+
+#include <cmath>
+
+#include "errors.h"
+
+namespace pcc {
+namespace {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+int SortIndex(int m_p, int a, int b) {
+  if (a > b) std::swap(a, b);
+  return a * m_p - a * (a - 1) / 2 + (b - a);
+}
+
+class LinearPath final : public TaskPath {
+ public:
+  LinearPath(VectorXd x0, VectorXd x1, int m_p) : TaskPath(m_p), x0_(std::move(x0)), x1_(std::move(x1)) {}
+  VectorXd X(double t) const override { return (1.0 - t) * x0_ + t * x1_; }
+  VectorXd XDot(double) const override { return x1_ - x0_; }
+  std::string Kind() const override { return "linear"; }
+
+ private:
+  VectorXd x0_, x1_;
+};
+
+// Particle-planar paths whose compliance is U(t) diag(a(t), b) U(t)^T.
+class BlockPath final : public TaskPath {
+ public:
+  BlockPath(Eigen::Vector2d p0, Eigen::Vector2d p1, double l2) : TaskPath(2), p0_(p0), p1_(p1), l2_(l2) {}
+  VectorXd X(double t) const override {
+    VectorXd x(5);
+    const Eigen::Vector2d p = p0_ + t * (p1_ - p0_);  // (2.37)
+    const double gamma = 11.0 - std::pow(10.0, t);      // (2.40)
+    x << p(0), p(1), l2_ / gamma, 0.0, l2_;             // (2.39)
+    return x;
+  }
+  VectorXd XDot(double t) const override {
+    VectorXd xd(5);
+    const double gamma = 11.0 - std::pow(10.0, t);
+    const double dgamma = -std::log(10.0) * std::pow(10.0, t);
+    xd << p1_(0) - p0_(0), p1_(1) - p0_(1), -l2_ * dgamma / (gamma * gamma), 0.0, 0.0;
+    return xd;
+  }
+  std::string Kind() const override { return "block"; }
+
+ private:
+  Eigen::Vector2d p0_, p1_;
+  double l2_;
+};
+
+class CrankPath final : public TaskPath {
+ public:
+  CrankPath(Eigen::Vector2d c, double r, double l2, double gamma, double turns)
+      : TaskPath(2), c_(c), r_(r), l1_(l2 / gamma), l2_(l2), w_(kTwoPi * turns) {}
+  VectorXd X(double t) const override {
+    const double a = w_ * t, s = std::sin(a), co = std::cos(a);
+    // U = [[-s, c], [c, s]] (4.18); C = l1 u1 u1^T + l2 u2 u2^T (4.17)
+    VectorXd x(5);
+    x << c_(0) + r_ * co, c_(1) + r_ * s,  // (4.16)
+        l1_ * s * s + l2_ * co * co, -l1_ * s * co + l2_ * co * s, l1_ * co * co + l2_ * s * s;
+    return x;
+  }
+  VectorXd XDot(double t) const override {
+    const double a = w_ * t, s = std::sin(a), co = std::cos(a);
+    const double d = l2_ - l1_;
+    VectorXd xd(5);
+    // C11 = l1 + d c^2, C12 = d s c, C22 = l1 + d s^2
+    xd << -r_ * s * w_, r_ * co * w_, -2.0 * d * co * s * w_, d * (co * co - s * s) * w_,
+        2.0 * d * s * co * w_;
+    return xd;
+  }
+  std::string Kind() const override { return "crank"; }
+
+ private:
+  Eigen::Vector2d c_;
+  double r_, l1_, l2_, w_;
+};
+
+class SplinePath final : public TaskPath {
+ public:
+  SplinePath(std::vector<double> t, const std::vector<VectorXd>& x, int m_p)
+      : TaskPath(m_p), t_(std::move(t)) {
+    const int k = static_cast<int>(t_.size());
+    y_.resize(k, m());
+    for (int i = 0; i < k; ++i) y_.row(i) = x[i].transpose();
+    // natural spline: second derivatives M solve a tridiagonal system per coordinate
+    M_ = MatrixXd::Zero(k, m());
+    if (k > 2) {
+      const int n = k - 2;
+      MatrixXd A = MatrixXd::Zero(n, n), rhs(n, m());
+      for (int i = 1; i <= n; ++i) {
+        const double h0 = t_[i] - t_[i - 1], h1 = t_[i + 1] - t_[i];
+        A(i - 1, i - 1) = 2.0 * (h0 + h1);
+        if (i > 1) A(i - 1, i - 2) = h0;
+        if (i < n) A(i - 1, i) = h1;
+        rhs.row(i - 1) = 6.0 * ((y_.row(i + 1) - y_.row(i)) / h1 - (y_.row(i) - y_.row(i - 1)) / h0);
+      }
+      M_.middleRows(1, n) = A.partialPivLu().solve(rhs);
+    }
+  }
+  VectorXd X(double t) const override { return Eval(t, false); }
+  VectorXd XDot(double t) const override { return Eval(t, true); }
+  std::string Kind() const override { return "spline"; }
+
+ private:
+  VectorXd Eval(double t, bool deriv) const {
+    int i = 0;
+    const int last = static_cast<int>(t_.size()) - 2;
+    while (i < last && t > t_[i + 1]) ++i;
+    const double h = t_[i + 1] - t_[i];
+    const double a = (t_[i + 1] - t) / h, b = (t - t_[i]) / h;
+    const Eigen::RowVectorXd y0 = y_.row(i), y1 = y_.row(i + 1), m0 = M_.row(i), m1 = M_.row(i + 1);
+    if (!deriv) {
+      return (a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h) / 6.0).transpose();
+    }
+    return ((y1 - y0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0).transpose();
+  }
+  std::vector<double> t_;
+  MatrixXd y_, M_;
+};
+
+}  // namespace
+
+VectorXd TaskVector(const VectorXd& pose, const MatrixXd& C_x) {
+  const int m_p = static_cast<int>(pose.size());
+  VectorXd x(m_p + m_p * (m_p + 1) / 2);
+  x.head(m_p) = pose;
+  for (int a = 0; a < m_p; ++a)
+    for (int b = a; b < m_p; ++b) x(m_p + SortIndex(m_p, a, b)) = C_x(a, b);
+  return x;
+}
+
+std::unique_ptr<TaskPath> MakeLinearPath(const VectorXd& x0, const VectorXd& x1, int m_p) {
+  return std::make_unique<LinearPath>(x0, x1, m_p);
+}
+
+std::unique_ptr<TaskPath> MakeBlockPath(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                                        double lambda2) {
+  return std::make_unique<BlockPath>(p0, p1, lambda2);
+}
+
+std::unique_ptr<TaskPath> MakeCrankPath(const Eigen::Vector2d& centre, double radius,
+                                        double lambda2, double gamma, double turns) {
+  return std::make_unique<CrankPath>(centre, radius, lambda2, gamma, turns);
+}
+
+std::unique_ptr<TaskPath> MakeSplinePath(const std::vector<double>& t,
+                                         const std::vector<VectorXd>& x, int m_p) {
+  return std::make_unique<SplinePath>(t, x, m_p);
+}
+
+}  // namespace pcc
