@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -136,6 +137,19 @@ void RunPlot(const std::string& csv, const std::string& summary, const std::stri
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw pcc::InputError("plot: " + script + " failed");
 }
 
+pcc::InitialResult StartConfiguration(const pcc::TaskSpec& spec, const pcc::Model& model) {
+  const pcc::VectorXd x0 = spec.path->X(0.0);
+  switch (spec.initial.mode) {
+    case pcc::InitialSpec::Mode::kAnalytic3R:
+      return pcc::Analytic3R(model, x0, spec.initial.psi, spec.initial.elbow_up);
+    case pcc::InitialSpec::Mode::kExplicit:
+      return pcc::ProjectNewton(model, x0, spec.initial.q0, spec.initial.hold);
+    case pcc::InitialSpec::Mode::kNone:
+      break;
+  }
+  throw pcc::InputError("initial: missing (give elbow/psi for a 3R arm, or q0)");
+}
+
 int Run(const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   pcc::TaskSpec spec = pcc::LoadTaskFile(args.task);
@@ -147,20 +161,16 @@ int Run(const Args& args) {
     if (args.psi) spec.initial.psi = *args.psi;
     if (args.elbow) spec.initial.elbow_up = *args.elbow == "up";
   }
-  const pcc::Model model(spec.arm, spec.m_p, spec.arm_name);
-  const pcc::VectorXd x0 = spec.path->X(0.0);
+  std::unique_ptr<pcc::Model> model_ptr;
   pcc::InitialResult init;
-  switch (spec.initial.mode) {
-    case pcc::InitialSpec::Mode::kAnalytic3R:
-      init = pcc::Analytic3R(model, x0, spec.initial.psi, spec.initial.elbow_up);
-      break;
-    case pcc::InitialSpec::Mode::kExplicit:
-      init = pcc::ProjectNewton(model, x0, spec.initial.q0, spec.initial.hold);
-      break;
-    case pcc::InitialSpec::Mode::kNone:
-      throw pcc::InputError(args.task + ": initial: missing (give elbow/psi for a 3R arm, or q0)");
+  try {
+    model_ptr = std::make_unique<pcc::Model>(spec.arm, spec.m_p, spec.arm_name);
+    init = StartConfiguration(spec, *model_ptr);
+  } catch (const pcc::InputError& e) {
+    throw pcc::InputError(args.task + ": " + e.what());
   }
 
+  const pcc::Model& model = *model_ptr;
   pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
   pcc::PathResult path;
   if (args.mode == "init") {
@@ -217,7 +227,11 @@ int main(int argc, char** argv) {
   try {
     return Run(ParseArgs(argc, argv));
   } catch (const pcc::InputError& e) {
-    std::fprintf(stderr, "pcc-plan: %s\n", e.what());
+    std::string msg = e.what();
+    for (char& ch : msg) {
+      if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) >= 0x7f) ch = '?';
+    }
+    std::fprintf(stderr, "pcc-plan: %s\n", msg.c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcc-plan: internal error: %s\n", e.what());

@@ -20,8 +20,10 @@ namespace {
 
 void CheckKeys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) {
   if (!n.IsMap()) Fail(where, "expected a mapping");
+  std::set<std::string> seen;
   for (const auto& kv : n) {
     const std::string k = kv.first.as<std::string>();
+    if (!seen.insert(k).second) Fail(where, "duplicate key '" + k + "'");
     if (!allowed.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;

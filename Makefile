@@ -1,0 +1,29 @@
+# Entry point. `make` builds into build/ (binaries in build/bin/); every target installs missing
+# dependencies first (tools/install-deps.sh).
+BUILD ?= build
+BUILD_TYPE ?= Release
+CMAKE_FLAGS ?=
+JOBS ?= 2
+
+.PHONY: all deps configure test demo bench clean
+
+all: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+deps:
+	@sh tools/install-deps.sh
+
+configure: deps
+	@test -f $(BUILD)/build.ninja || cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS)
+
+test: all
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+demo: all
+	sh tools/demo.sh $(BUILD)
+
+bench: all
+	sh tools/bench.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,33 @@
+"""Shared fixtures of the command-line tests: where the binaries and task files are."""
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD = Path(os.environ.get("PCC_BUILD_DIR", ROOT / "build"))
+PLAN = BUILD / "bin" / "pcc-plan"
+TASKS = ROOT / "tasks"
+
+
+def run_plan(*args, cwd=None):
+    """Runs pcc-plan; returns (exit code, stdout, stderr)."""
+    p = subprocess.run([str(PLAN), *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                       timeout=600)
+    return p.returncode, p.stdout, p.stderr
+
+
+@pytest.fixture
+def plan(tmp_path):
+    """plan(mode, task, *extra) -> (rc, summary dict or None, csv path, stderr)."""
+
+    def _plan(mode, task, *extra):
+        summary = tmp_path / "summary.json"
+        csv = tmp_path / "path.csv"
+        rc, _, err = run_plan(mode, TASKS / task, "--summary", summary, "--csv", csv, *extra)
+        data = json.loads(summary.read_text()) if summary.exists() else None
+        return rc, data, csv, err
+
+    return _plan

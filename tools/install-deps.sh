@@ -1,0 +1,39 @@
+#!/bin/sh
+# Installs everything pcc needs on Debian (apt) and the pinned Python packages (pip).
+# Idempotent and quick when nothing is missing; make, make test and make demo call it.
+set -eu
+cd "$(dirname "$0")/.."
+
+DEBS="build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev libcgal-dev
+liblcm-dev liblcm-bin libglib2.0-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev can-utils
+valgrind"
+
+missing=""
+for p in $DEBS; do
+  dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q '^install ok installed$' || missing="$missing $p"
+done
+command -v python3 >/dev/null 2>&1 || missing="$missing python3 python3-pip"
+if [ -n "$missing" ]; then
+  echo "install-deps: installing Debian packages:$missing" >&2
+  SUDO=""
+  [ "$(id -u)" = 0 ] || SUDO=sudo
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing
+fi
+
+# Python: install the pinned set when any pinned version is absent.
+if ! python3 - <<'PY' 2>/dev/null
+import importlib.metadata as md, re, sys
+for line in open("requirements.txt"):
+    line = line.split("#")[0].strip()
+    if not line:
+        continue
+    name, version = re.split(r"==", line)
+    if md.version(name) != version:
+        sys.exit(1)
+PY
+then
+  echo "install-deps: installing Python packages from requirements.txt" >&2
+  python3 -m pip install -q -r requirements.txt 2>/dev/null ||
+    python3 -m pip install -q --break-system-packages -r requirements.txt
+fi
