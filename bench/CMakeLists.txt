@@ -1,0 +1,3 @@
+add_executable(pcc-bench-sns sns_bench.cc)
+target_link_libraries(pcc-bench-sns PRIVATE pcc_core)
+target_compile_options(pcc-bench-sns PRIVATE ${PCC_WARNINGS})

@@ -1,0 +1,53 @@
+#!/bin/sh
+# make bench: speed of the model core and of the chapter-2 plans on this machine.
+# Writes BUILD/bench/report.json and prints a table.
+set -eu
+BUILD=${1:-build}
+BIN=$BUILD/bin
+OUT=$BUILD/bench
+mkdir -p "$OUT"
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+
+instr_per_call() { # case -> callgrind instructions per SNS step (difference of two call counts)
+  for n in 0 1000; do
+    valgrind --tool=callgrind --callgrind-out-file="$OUT/cg.$1.$n" "$BIN/pcc-bench-sns" --case "$1" --calls $n --quiet \
+      2>/dev/null
+  done
+  a=$(awk '/^(summary|totals):/ {print $2; exit}' "$OUT/cg.$1.0")
+  b=$(awk '/^(summary|totals):/ {print $2; exit}' "$OUT/cg.$1.1000")
+  rm -f "$OUT/cg.$1.0" "$OUT/cg.$1.1000"
+  echo $(( (b - a) / 1000 ))
+}
+
+echo "SNS step (total Jacobian + actuator weight + SNS), 200000 calls each:" >&2
+j3=$("$BIN/pcc-bench-sns" --case 3r --calls 200000 --json)
+j5=$("$BIN/pcc-bench-sns" --case 5r --calls 200000 --json)
+i3=$(instr_per_call 3r)
+i5=$(instr_per_call 5r)
+
+plans=""
+for t in block_3r planar_5r_particle planar_5r_general planar_5r_general_jointnorm; do
+  best=""
+  for k in 1 2 3; do
+    "$BIN/pcc-plan" instantaneous "$ROOT/tasks/$t.yaml" --summary "$OUT/$t.json" 2>/dev/null || true
+    w=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_time_s'])" "$OUT/$t.json")
+    best=$(python3 -c "import sys; a=[float(x) for x in sys.argv[1:] if x]; print(min(a))" $best $w)
+  done
+  plans="$plans\"$t\": $best, "
+done
+
+python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" <<'PY'
+import json, sys
+out, j3, j5, i3, i5, plans = sys.argv[1:]
+r = {"sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
+                  dict(json.loads(j5), instructions_per_call=int(i5))],
+     "plan_wall_time_s_best_of_3": json.loads(plans)}
+open(out, "w").write(json.dumps(r, indent=2) + "\n")
+for s in r["sns_step"]:
+    print(f"  {s['case']}-VSA (n = {s['n']}, m = {s['m']}): median {s['median_us']:.2f} us, "
+          f"p99 {s['p99_us']:.2f} us, {s['instructions_per_call']} instructions/call (callgrind)")
+print("chapter-2 plans, wall time (best of 3):")
+for k, v in r["plan_wall_time_s_best_of_3"].items():
+    print(f"  {k:32s} {v:.3f} s")
+print(f"report: {out}")
+PY
