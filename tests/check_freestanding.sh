@@ -3,7 +3,7 @@
 # Fails if it references allocation, stdio, or anything else from libc.
 set -eu
 obj=$1
-allowed='^(sin|cos|exp|log|sqrt|floor|fabs|atan2|acos|asin|pow)$'
+allowed='^(sin|cos|exp|log|sqrt|hypot|floor|fabs|atan2|acos|asin|pow)$'
 [ -s "$obj" ] || { echo "missing object: $obj" >&2; exit 1; }
 syms=$(nm -u "$obj")
 undef=$(printf '%s\n' "$syms" | awk '{print $2}' | sort -u)

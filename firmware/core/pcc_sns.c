@@ -2,6 +2,36 @@
 
 #include <math.h>
 
+/* Greedy saturation stalled: solve (2.10) exactly; qd keeps the greedy best effort if the QP
+ * has no solution. */
+static int exact_fallback(const pcc_sns_problem_t *p, const double *wqn, double *qd,
+                          pcc_sns_result_t *res, pcc_sns_ws_t *ws) {
+  const int n = p->J->cols;
+  double g0[PCC_MAX_Q], ce0[PCC_MAX_X], x[PCC_MAX_Q];
+  signed char side[PCC_MAX_Q];
+  for (int i = 0; i < n; ++i) g0[i] = -wqn[i];
+  for (int i = 0; i < p->J->rows; ++i) ce0[i] = -p->x_dot[i];
+  pcc_qp_status_t st;
+  const int err = pcc_qp_solve(p->W, g0, p->J, ce0, p->qd_min, p->qd_max, x, side, &st, &ws->qp);
+  if (err != PCC_OK && err != PCC_ERR_NO_CONVERGE) return err;
+  if (err != PCC_OK || st != PCC_QP_OPTIMAL) {
+    res->status = PCC_SNS_RANK_DEFICIENT;
+    return PCC_OK;
+  }
+  res->fallback = 1;
+  res->n_saturated = 0;
+  for (int i = 0; i < n; ++i) {
+    /* the active-set solution meets the bounds to rounding; pin them exactly */
+    if (side[i] < 0) x[i] = p->qd_min[i];
+    if (side[i] > 0) x[i] = p->qd_max[i];
+    qd[i] = x[i];
+    res->side[i] = side[i];
+    res->n_saturated += side[i] != 0;
+  }
+  res->status = res->n_saturated > 0 ? PCC_SNS_SATURATED : PCC_SNS_FREE;
+  return PCC_OK;
+}
+
 int pcc_sns_solve(const pcc_sns_problem_t *p, double *qd, pcc_sns_result_t *res,
                   pcc_sns_ws_t *ws) {
   if (p == 0 || p->J == 0 || p->W == 0 || p->x_dot == 0 || p->qd_min == 0 || p->qd_max == 0 ||
@@ -33,6 +63,7 @@ int pcc_sns_solve(const pcc_sns_problem_t *p, double *qd, pcc_sns_result_t *res,
   for (int i = 0; i < n; ++i) res->side[i] = 0;
   res->status = PCC_SNS_FREE;
   res->n_saturated = 0;
+  res->fallback = 0;
 
   for (int iter = 1; iter <= PCC_SNS_MAX_ITER; ++iter) {
     res->iterations = iter;
@@ -44,11 +75,10 @@ int pcc_sns_solve(const pcc_sns_problem_t *p, double *qd, pcc_sns_result_t *res,
       else if (!isfinite(v[i])) return PCC_ERR_ARG; /* cannot saturate at an infinite bound */
     }
     res->n_saturated = n - nf;
-    if (nf == 0) {
+    if (nf == 0) { /* everything saturated: no freedom left for the task */
       for (int i = 0; i < n; ++i) qd[i] = v[i];
-      res->status = PCC_SNS_RANK_DEFICIENT;
       res->rank.rank = 0;
-      return PCC_OK;
+      return exact_fallback(p, wqn, qd, res, ws);
     }
     /* reduced problem over the free joints, saturated ones held at v (ERRATA 4):
      * min 1/2 z^T W_FF z - g_F^T z, g_F = [W qd_N]_F - W_FS v_S, s.t. J_F z = x_dot - J_S v_S */
@@ -75,8 +105,11 @@ int pcc_sns_solve(const pcc_sns_problem_t *p, double *qd, pcc_sns_result_t *res,
     for (int i = 0; i < n; ++i) qd[i] = v[i];
     for (int a = 0; a < nf; ++a) qd[F[a]] = z[a];
     if (res->rank.rank < m) {
-      res->status = PCC_SNS_RANK_DEFICIENT;
-      return PCC_OK;
+      if (res->n_saturated == 0) { /* J itself is rank deficient */
+        res->status = PCC_SNS_RANK_DEFICIENT;
+        return PCC_OK;
+      }
+      return exact_fallback(p, wqn, qd, res, ws);
     }
 
     /* most violated free joint (2.9) */
@@ -123,5 +156,5 @@ int pcc_sns_solve(const pcc_sns_problem_t *p, double *qd, pcc_sns_result_t *res,
     res->status = res->n_saturated > 0 ? PCC_SNS_SATURATED : PCC_SNS_FREE;
     return PCC_OK;
   }
-  return PCC_ERR_NO_CONVERGE;
+  return exact_fallback(p, wqn, qd, res, ws);
 }

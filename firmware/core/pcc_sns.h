@@ -5,10 +5,14 @@
  * joint and re-solves; the reduced problem is solved exactly with the cross terms of W
  * (ERRATA 4) instead of S W^-1/2 (J W^-1/2 S)^#, which is exact only for diagonal W. A saturated
  * joint whose multiplier says the optimum lies inside its bound is released again, so a
- * returned "ok" is the optimum of the QP, not only a feasible point. */
+ * returned "ok" is the optimum of the QP, not only a feasible point. Where greedy saturation
+ * stalls (the free joints lose rank although a feasible velocity exists) the QP is handed to the
+ * dual active-set solver of pcc_qp.h, so "rank deficient" means that no admissible velocity
+ * exists. */
 #ifndef PCC_SNS_H
 #define PCC_SNS_H
 
+#include "pcc_qp.h"
 #include "pcc_wpinv.h"
 
 #ifdef __cplusplus
@@ -30,8 +34,8 @@ typedef struct {
 typedef enum {
   PCC_SNS_FREE = 0,           /* no bound active */
   PCC_SNS_SATURATED = 1,      /* some joints saturated, task still met exactly */
-  PCC_SNS_RANK_DEFICIENT = 2  /* the free joints cannot realize x_dot (singularity, or too
-                                 many saturated); qd is the least-squares best effort */
+  PCC_SNS_RANK_DEFICIENT = 2  /* no admissible velocity realizes x_dot (J rank deficient, or
+                                 the bounds leave none); qd is a least-squares best effort */
 } pcc_sns_status_t;
 
 typedef struct {
@@ -39,6 +43,7 @@ typedef struct {
   int n_saturated;
   signed char side[PCC_MAX_Q]; /* -1 saturated at qd_min, +1 at qd_max, 0 free */
   int iterations;
+  int fallback;                /* 1 when the dual active-set solver produced qd */
   pcc_rank_info_t rank;        /* of J_F W_FF^-1/2 in the final reduced problem */
 } pcc_sns_result_t;
 
@@ -46,6 +51,7 @@ typedef struct {
   pcc_mat_t J_F;
   pcc_mat_t W_F;
   pcc_wpinv_ws_t wp;
+  pcc_qp_ws_t qp;
 } pcc_sns_ws_t;
 
 /* Returns PCC_OK (see result.status), PCC_ERR_ARG for bad dimensions or qd_min > qd_max,

@@ -73,7 +73,7 @@ double BruteForce(const Qp& p, VecX* best) {
 TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(-1.0, 1.0), wide(0.2, 1.5);
-  int checked = 0, saturated = 0, greedy_dead_end = 0;
+  int checked = 0, saturated = 0, greedy_dead_end = 0, fallbacks = 0, infeasible = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const int n = 4 + trial % 3;            // 4..6 joints
     const int m = 1 + trial % (n - 1);      // at least one degree of redundancy
@@ -88,13 +88,19 @@ TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
     p.hi = VecX::NullaryExpr(n, [&] { return wide(rng); });
     VecX ref(n);
     const double ref_cost = BruteForce(p, &ref);
-    if (!std::isfinite(ref_cost)) continue;  // infeasible QP, covered below
-
     pcc_mat_t Jm = pcc_test::FromEigen(p.J), Wm = pcc_test::FromEigen(p.W);
     pcc_sns_problem_t prob{&Jm, &Wm, p.xd.data(), p.qn.data(), p.lo.data(), p.hi.data(), 0.0};
     pcc_sns_result_t res;
     pcc_sns_ws_t ws;
     VecX qd(n);
+    if (!std::isfinite(ref_cost)) {  // infeasible QP: must say so
+      ASSERT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_OK);
+      EXPECT_EQ(res.status, PCC_SNS_RANK_DEFICIENT) << "trial " << trial;
+      EXPECT_TRUE(qd.allFinite());
+      ++infeasible;
+      continue;
+    }
+
     ASSERT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_OK) << "trial " << trial;
     if (res.status == PCC_SNS_RANK_DEFICIENT) {
       ++greedy_dead_end;
@@ -110,12 +116,13 @@ TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
     EXPECT_NEAR(Cost(p, qd), ref_cost, 1e-9 * (1 + ref_cost)) << "trial " << trial;
     ++checked;
     saturated += res.status == PCC_SNS_SATURATED;
+    fallbacks += res.fallback;
   }
-  // The basic algorithm stops once rank(J_F) < m even where a feasible point exists (a known
-  // limit of greedy saturation, sec. 2.1.2); with this seed 3 of 224 feasible problems do so.
-  // Every other answer must be the exact optimum (checked above).
-  EXPECT_LE(greedy_dead_end, 3);
+  // a feasible QP is never reported rank deficient (greedy stalls go to the exact fallback)
+  EXPECT_EQ(greedy_dead_end, 0);
+  EXPECT_GE(fallbacks, 1);  // and the fallback was exercised
   EXPECT_GT(checked, 200);
+  EXPECT_GT(infeasible, 20);
   EXPECT_GT(saturated, 50);  // the bounds were really exercised
 }
 
@@ -170,6 +177,55 @@ TEST(Sns, RejectsBadArguments) {
   xd(0) = 0.0;
   Wm.a[0][0] = -1.0;
   EXPECT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_ERR_NOT_PD);
+}
+
+}  // namespace
+
+namespace {
+
+// The dual active-set QP on its own: same brute-force reference, every problem.
+TEST(Qp, DualActiveSetMatchesBruteForce) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), wide(0.2, 1.5);
+  int optimal = 0, infeasible = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 3 + trial % 4, m = trial % n;  // m = 0 (bounds only) included
+    Qp p;
+    p.J = MatX::NullaryExpr(m, n, [&] { return u(rng); });
+    const MatX B = MatX::NullaryExpr(n, n, [&] { return u(rng); });
+    p.W = B * B.transpose() + 0.05 * MatX::Identity(n, n);
+    p.xd = VecX::NullaryExpr(m, [&] { return 2.0 * u(rng); });
+    p.qn = VecX::NullaryExpr(n, [&] { return 2.0 * u(rng); });
+    p.lo = VecX::NullaryExpr(n, [&] { return -wide(rng); });
+    p.hi = VecX::NullaryExpr(n, [&] { return wide(rng); });
+    if (trial % 5 == 0) p.hi(0) = INFINITY;  // one-sided bound
+    VecX ref(n);
+    const double ref_cost = BruteForce(p, &ref);
+    pcc_mat_t G = pcc_test::FromEigen(p.W), CE = pcc_test::FromEigen(p.J);
+    const VecX g0 = -p.W * p.qn, ce0 = -p.xd;
+    VecX x(n);
+    signed char side[PCC_MAX_Q];
+    pcc_qp_status_t st;
+    pcc_qp_ws_t ws;
+    ASSERT_EQ(pcc_qp_solve(&G, g0.data(), m ? &CE : nullptr, ce0.data(), p.lo.data(), p.hi.data(), x.data(),
+                           side, &st, &ws),
+              PCC_OK);
+    if (!std::isfinite(ref_cost)) {
+      EXPECT_EQ(st, PCC_QP_INFEASIBLE) << "trial " << trial;
+      ++infeasible;
+      continue;
+    }
+    ASSERT_EQ(st, PCC_QP_OPTIMAL) << "trial " << trial;
+    EXPECT_LT((p.J * x - p.xd).norm(), 1e-9);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_GE(x(i), p.lo(i) - 1e-9);
+      EXPECT_LE(x(i), p.hi(i) + 1e-9);
+    }
+    EXPECT_NEAR(Cost(p, x), ref_cost, 1e-8 * (1 + ref_cost)) << "trial " << trial;
+    ++optimal;
+  }
+  EXPECT_GT(optimal, 150);
+  EXPECT_GT(infeasible, 10);
 }
 
 }  // namespace
