@@ -44,6 +44,15 @@ options:
   --elbow up|down       override initial.elbow (3R arms)
   -h, --help            this text
 
+task file (full schema: docs/task_format.md):
+  arm:        links [{length, weight, com}], gravity [dx, dy] | off, joint_limits {min, max},
+              vsa {profile: exponential|linear, phi: [min, max], compliance: [min, max]}
+  task:       coordinates particle|general, path {kind: linear|block|crank|spline, ...}
+  criterion:  actuator | joint | {diagonal: [...]}
+  initial:    {elbow: up|down, psi: RAD} or {q0: [...], units: deg|rad, hold: [k, ...]}
+  execution:  {duration_s, rate_hz}        integrator: {step_tol, task_tol, cond_max, dt_max, dt_min}
+  Numbers may be pi expressions (pi/2, -3*pi/4).
+
 Outputs appear whole or not at all. Exit status: 0 completed, 1 the path terminated before
 t = 1 (outputs still written, except --out), 2 bad input or usage (one line on stderr).
 )";

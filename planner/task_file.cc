@@ -252,7 +252,7 @@ void ParseInitial(const YAML::Node& n, TaskSpec* spec, int n_q) {
 
 TaskSpec Parse(const YAML::Node& root) {
   TaskSpec spec;
-  CheckKeys(root, "task file", {"name", "arm", "task", "criterion", "initial", "execution", "integrator"});
+  CheckKeys(root, "task file", {"name", "arm", "task", "criterion", "boundary", "initial", "execution", "integrator"});
   spec.name = root["name"] ? root["name"].as<std::string>() : std::string("task");
   ParseArm(Require(root, "arm", "task file"), &spec);
   const YAML::Node task = Require(root, "task", "task file");
@@ -275,6 +275,13 @@ TaskSpec Parse(const YAML::Node& root) {
       spec.diagonal_weights = Vector(c["diagonal"], "criterion.diagonal", n_q);
       if (!(spec.diagonal_weights.minCoeff() > 0.0)) Fail("criterion.diagonal", "weights must be > 0");
     }
+  }
+  if (const YAML::Node b = root["boundary"]) {
+    const std::string v = b.as<std::string>();
+    if (v == "free") spec.boundary = Boundary::kFree;
+    else if (v == "fixed") spec.boundary = Boundary::kFixedStart;
+    else if (v == "periodic") spec.boundary = Boundary::kPeriodic;
+    else Fail("boundary", "expected free, fixed or periodic, got '" + v + "'");
   }
   if (const YAML::Node i = root["initial"]) ParseInitial(i, &spec, n_q);
   if (const YAML::Node e = root["execution"]) {

@@ -33,6 +33,10 @@ struct IntegratorSpec {
   double dt_min = 1e-11;     // a step this small means the path cannot advance
 };
 
+// Boundary condition of path optimization (thesis sec. 3.6): free ends, fixed start, or a
+// periodic path (equal start and end configuration and slope).
+enum class Boundary { kFree, kFixedStart, kPeriodic };
+
 struct TaskSpec {
   std::string file;
   std::string name;
@@ -41,6 +45,7 @@ struct TaskSpec {
   int m_p = 2;
   std::unique_ptr<TaskPath> path;
   Criterion criterion = Criterion::kActuator;
+  Boundary boundary = Boundary::kFree;
   VectorXd diagonal_weights;  // kDiagonal only
   InitialSpec initial;
   ExecutionSpec execution;
