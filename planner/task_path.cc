@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "errors.h"
+#include "spline.h"
 
 namespace pcc {
 namespace {
@@ -80,45 +81,17 @@ class CrankPath final : public TaskPath {
 
 class SplinePath final : public TaskPath {
  public:
-  SplinePath(std::vector<double> t, const std::vector<VectorXd>& x, int m_p)
-      : TaskPath(m_p), t_(std::move(t)) {
-    const int k = static_cast<int>(t_.size());
-    y_.resize(k, m());
-    for (int i = 0; i < k; ++i) y_.row(i) = x[i].transpose();
-    // natural spline: second derivatives M solve a tridiagonal system per coordinate
-    M_ = MatrixXd::Zero(k, m());
-    if (k > 2) {
-      const int n = k - 2;
-      MatrixXd A = MatrixXd::Zero(n, n), rhs(n, m());
-      for (int i = 1; i <= n; ++i) {
-        const double h0 = t_[i] - t_[i - 1], h1 = t_[i + 1] - t_[i];
-        A(i - 1, i - 1) = 2.0 * (h0 + h1);
-        if (i > 1) A(i - 1, i - 2) = h0;
-        if (i < n) A(i - 1, i) = h1;
-        rhs.row(i - 1) = 6.0 * ((y_.row(i + 1) - y_.row(i)) / h1 - (y_.row(i) - y_.row(i - 1)) / h0);
-      }
-      M_.middleRows(1, n) = A.partialPivLu().solve(rhs);
-    }
+  SplinePath(std::vector<double> t, const std::vector<VectorXd>& x, int m_p) : TaskPath(m_p) {
+    MatrixXd y(x.size(), m());
+    for (size_t i = 0; i < x.size(); ++i) y.row(i) = x[i].transpose();
+    spline_ = CubicSpline(std::move(t), y, CubicSpline::End::kNatural);
   }
-  VectorXd X(double t) const override { return Eval(t, false); }
-  VectorXd XDot(double t) const override { return Eval(t, true); }
+  VectorXd X(double t) const override { return spline_.Value(t); }
+  VectorXd XDot(double t) const override { return spline_.Derivative(t); }
   std::string Kind() const override { return "spline"; }
 
  private:
-  VectorXd Eval(double t, bool deriv) const {
-    int i = 0;
-    const int last = static_cast<int>(t_.size()) - 2;
-    while (i < last && t > t_[i + 1]) ++i;
-    const double h = t_[i + 1] - t_[i];
-    const double a = (t_[i + 1] - t) / h, b = (t - t_[i]) / h;
-    const Eigen::RowVectorXd y0 = y_.row(i), y1 = y_.row(i + 1), m0 = M_.row(i), m1 = M_.row(i + 1);
-    if (!deriv) {
-      return (a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h) / 6.0).transpose();
-    }
-    return ((y1 - y0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0).transpose();
-  }
-  std::vector<double> t_;
-  MatrixXd y_, M_;
+  CubicSpline spline_;
 };
 
 }  // namespace
