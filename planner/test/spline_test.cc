@@ -13,13 +13,14 @@ TEST(CubicSpline, NaturalInterpolatesAndHasZeroEndCurvature) {
   y << 0, 1, 1, 0.5, 0.2, -1, 2, 3, 1, 1;
   const CubicSpline s(t, y);
   for (int i = 0; i < 5; ++i) EXPECT_LT((s.Value(t[i]) - y.row(i).transpose()).norm(), 1e-14);
-  const double h = 1e-5;
+  // central differences of a cubic err by h^2 y'''/6 exactly (plus rounding ~1e-16 / h)
+  const double h = 1e-6;
   for (double tt : {0.0 + h, 0.2, 0.5, 0.99}) {
     const Eigen::VectorXd fd = (s.Value(tt + h) - s.Value(tt - h)) / (2 * h);
     EXPECT_LT((s.Derivative(tt) - fd).norm(), 1e-8);
   }
   // second derivative at the ends is zero
-  const Eigen::VectorXd d2 = (s.Derivative(1e-6) - s.Derivative(0.0)) / 1e-6;
+  const Eigen::VectorXd d2 = (s.Derivative(1e-8) - s.Derivative(0.0)) / 1e-8;
   EXPECT_LT(d2.norm(), 1e-4);
 }
 
