@@ -16,7 +16,13 @@ const char* PathStatusName(PathStatus s) {
 
 namespace {
 
-unsigned AtLimits(const Model& model, const VectorXd& q) {
+void ClampToLimits(const Model& model, VectorXd* q) {
+  *q = q->cwiseMax(model.q_min()).cwiseMin(model.q_max());
+}
+
+}  // namespace
+
+unsigned JointsAtLimits(const Model& model, const VectorXd& q) {
   unsigned mask = 0;
   for (int i = 0; i < model.n(); ++i) {
     const double lo = model.q_min()(i), hi = model.q_max()(i);
@@ -26,11 +32,20 @@ unsigned AtLimits(const Model& model, const VectorXd& q) {
   return mask;
 }
 
-void ClampToLimits(const Model& model, VectorXd* q) {
-  *q = q->cwiseMax(model.q_min()).cwiseMin(model.q_max());
+VectorXd InterpolatePath(const std::vector<PathSample>& s, double t) {
+  if (t <= s.front().t) return s.front().q;
+  if (t >= s.back().t) return s.back().q;
+  size_t lo = 0, hi = s.size() - 1;
+  while (hi - lo > 1) {
+    const size_t mid = (lo + hi) / 2;
+    (s[mid].t <= t ? lo : hi) = mid;
+  }
+  const PathSample &a = s[lo], &b = s[hi];
+  const double h = b.t - a.t, u = (t - a.t) / h;
+  const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+  const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+  return h00 * a.q + h10 * h * a.qd + h01 * b.q + h11 * h * b.qd;
 }
-
-}  // namespace
 
 double ActuatorCost(const Model& model, const std::vector<PathSample>& samples) {
   double cost = 0.0, prev = 0.0;
@@ -51,7 +66,7 @@ PathResult PlanInstantaneous(const Model& model, const TaskPath& path, VelocityS
   VectorXd q = q0;
   double t = 0.0;
   double dt = std::min(opt.dt_max, 1e-4);
-  unsigned sat = AtLimits(model, q);
+  unsigned sat = JointsAtLimits(model, q);
   for (int i = 0; i < n; ++i)
     if (sat & (1u << i)) r.events.push_back({0.0, i, "saturate"});
 
@@ -140,7 +155,7 @@ PathResult PlanInstantaneous(const Model& model, const TaskPath& path, VelocityS
     t = t1;
     q = q_h;
     ++r.steps;
-    const unsigned now = AtLimits(model, q);
+    const unsigned now = JointsAtLimits(model, q);
     for (int i = 0; i < n; ++i) {
       const unsigned b = 1u << i;
       if ((now & b) && !(sat & b)) r.events.push_back({t, i, "saturate"});

@@ -44,6 +44,12 @@ struct PathResult {
 PathResult PlanInstantaneous(const Model& model, const TaskPath& path, VelocitySolver* solver,
                              const VectorXd& q0, const IntegratorSpec& opt);
 
+// q(t) by cubic Hermite interpolation of the samples' (q, dq/dt); t is clamped to their range.
+VectorXd InterpolatePath(const std::vector<PathSample>& samples, double t);
+
+// Bit i set where q_i sits on one of its limits.
+unsigned JointsAtLimits(const Model& model, const VectorXd& q);
+
 // Cost of a sampled path by the trapezoid rule over its samples.
 double ActuatorCost(const Model& model, const std::vector<PathSample>& samples);
 

@@ -17,6 +17,7 @@
 #include "errors.h"
 #include "initial_config.h"
 #include "instantaneous.h"
+#include "multistart.h"
 #include "output_files.h"
 #include "plan_export.h"
 #include "report.h"
@@ -34,6 +35,8 @@ modes:
                   particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
   instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
                   with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
+  multistart      instantaneous paths from equally spaced start configurations, each deformed
+                  into a locally optimal path (one degree of redundancy); the best is the result
 
 options:
   --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...
@@ -42,6 +45,8 @@ options:
   --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J)
   --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
   --elbow up|down       override initial.elbow (3R arms)
+  --starts N            multistart: number of start configurations (default 24)
+  --boundary B          override the task's boundary condition: free, fixed or periodic
   -h, --help            this text
 
 task file (full schema: docs/task_format.md):
@@ -61,6 +66,8 @@ struct Args {
   std::string mode, task, summary, csv, out, plot;
   std::optional<double> psi;
   std::optional<std::string> elbow;
+  int starts = 24;
+  std::optional<std::string> boundary;
 };
 
 double ParseAngle(const std::string& s) {
@@ -112,14 +119,27 @@ Args ParseArgs(int argc, char** argv) {
     } else if (s == "--elbow") {
       a.elbow = value("--elbow");
       if (*a.elbow != "up" && *a.elbow != "down") throw pcc::InputError("--elbow: expected up or down, got '" + *a.elbow + "'");
+    } else if (s == "--starts") {
+      const std::string v = value("--starts");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > 100000) {
+        throw pcc::InputError("--starts: expected an integer in 1..100000, got '" + v + "'");
+      }
+      a.starts = static_cast<int>(n);
+    } else if (s == "--boundary") {
+      a.boundary = value("--boundary");
+      if (*a.boundary != "free" && *a.boundary != "fixed" && *a.boundary != "periodic") {
+        throw pcc::InputError("--boundary: expected free, fixed or periodic, got '" + *a.boundary + "'");
+      }
     } else if (!s.empty() && s[0] == '-') throw pcc::InputError("unknown option '" + s + "' (see --help)");
     else pos.push_back(s);
   }
   if (pos.size() != 2) throw pcc::InputError("expected MODE and TASK.yaml (see --help)");
   a.mode = pos[0];
   a.task = pos[1];
-  if (a.mode != "init" && a.mode != "instantaneous") {
-    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init or instantaneous; see --help)");
+  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart") {
+    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init, instantaneous or multistart; see --help)");
   }
   return a;
 }
@@ -170,6 +190,10 @@ int Run(const Args& args) {
     if (args.psi) spec.initial.psi = *args.psi;
     if (args.elbow) spec.initial.elbow_up = *args.elbow == "up";
   }
+  if (args.boundary) {
+    spec.boundary = *args.boundary == "free" ? pcc::Boundary::kFree
+                    : *args.boundary == "fixed" ? pcc::Boundary::kFixedStart : pcc::Boundary::kPeriodic;
+  }
   std::unique_ptr<pcc::Model> model_ptr;
   pcc::InitialResult init;
   try {
@@ -182,7 +206,47 @@ int Run(const Args& args) {
   const pcc::Model& model = *model_ptr;
   pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
   pcc::PathResult path;
-  if (args.mode == "init") {
+  nlohmann::json extra;
+  if (args.mode == "multistart") {
+    if (model.n() - model.m() != 1) {
+      throw pcc::InputError(args.task + ": multistart needs one degree of redundancy, got n - m = " +
+                            std::to_string(model.n() - model.m()));
+    }
+    pcc::MultistartOptions mo;
+    mo.starts = args.starts;
+    mo.deform.boundary = spec.boundary;
+    const auto starts = pcc::StartConfigurations(model, solver, spec, args.starts, init.q);
+    const bool tty = isatty(2);
+    const pcc::MultistartResult ms = pcc::RunMultistart(model, spec, starts, mo, [tty](int done, int total) {
+      if (tty) {
+        std::fprintf(stderr, "\rpcc-plan multistart: %d/%d seeds", done, total);
+        if (done == total) std::fprintf(stderr, "\n");
+      } else if (done == total || done % std::max(1, total / 10) == 0) {
+        std::fprintf(stderr, "pcc-plan multistart: %d/%d seeds\n", done, total);
+      }
+    });
+    extra["starts"] = ms.starts;
+    extra["admissible_starts"] = ms.admissible;
+    extra["completed_seeds"] = ms.completed;
+    extra["initial_cost_range"] = {ms.initial_cost_min, ms.initial_cost_max};
+    extra["boundary"] = args.boundary ? *args.boundary : std::string(spec.boundary == pcc::Boundary::kFree ? "free"
+                                                            : spec.boundary == pcc::Boundary::kPeriodic ? "periodic" : "fixed");
+    extra["locally_optimal"] = nlohmann::json::array();
+    for (const auto& o : ms.optima) {
+      extra["locally_optimal"].push_back(
+          {{"cost", o.cost}, {"initial_cost", o.initial_cost}, {"start", o.start}, {"seeds", o.seeds}});
+    }
+    extra["failed_seeds"] = nlohmann::json::array();
+    for (const auto& [i, why] : ms.failures) extra["failed_seeds"].push_back({{"start", i}, {"reason", why}});
+    if (ms.optima.empty()) {
+      path.status = pcc::PathStatus::kInfeasible;
+      path.reason = "no start produced a complete path";
+    } else {
+      path = ms.optima.front().path;
+      init.q = path.samples.front().q;
+      init.method = "multistart, best of " + std::to_string(ms.optima.size()) + " local optima";
+    }
+  } else if (args.mode == "init") {
     path.status = pcc::PathStatus::kCompleted;
     pcc::ModelWorkspace ws;
     path.samples.push_back({0.0, init.q, pcc::VectorXd::Zero(model.n()), model.JacobianCondition(init.q, &ws),
@@ -196,6 +260,7 @@ int Run(const Args& args) {
   pcc::OutputSet outputs;
   nlohmann::json summary = pcc::Summary(spec, model, init, path, wall);
   summary["mode"] = args.mode;
+  for (auto it = extra.begin(); it != extra.end(); ++it) summary[it.key()] = it.value();
   const bool completed = path.status == pcc::PathStatus::kCompleted;
   if (!args.out.empty()) {
     if (!completed) {

@@ -18,14 +18,6 @@ extern "C" {
 namespace pcc {
 namespace {
 
-// q(t) on [samples[k].t, samples[k+1].t] by cubic Hermite interpolation.
-VectorXd Hermite(const PathSample& a, const PathSample& b, double t) {
-  const double h = b.t - a.t, s = (t - a.t) / h;
-  const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
-  const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
-  return h00 * a.q + h10 * h * a.qd + h01 * b.q + h11 * h * b.qd;
-}
-
 void WriteEvent(lcm_eventlog_t* log, const char* channel, int64_t utime, std::vector<uint8_t>& buf) {
   lcm_eventlog_event_t ev{};
   ev.timestamp = utime;
@@ -54,13 +46,11 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   std::vector<std::vector<uint8_t>> encoded;
   encoded.reserve(info.sample_count);
   uint32_t crc = 0;
-  size_t seg = 0;
   std::vector<PathSample> resampled;
   resampled.reserve(info.sample_count);
   for (long k = 0; k < info.sample_count; ++k) {
     const double t = std::min(1.0, static_cast<double>(k) * info.dt_us * 1e-6 / T);
-    while (seg + 2 < result.samples.size() && result.samples[seg + 1].t < t) ++seg;
-    VectorXd q = Hermite(result.samples[seg], result.samples[seg + 1], t);
+    VectorXd q = InterpolatePath(result.samples, t);
     q = q.cwiseMax(model.q_min()).cwiseMin(model.q_max());
     if (solver->Correct(task.X(t), task_tol, 20, &q) < 0) {
       throw InputError("plan: resampled configuration at t = " + std::to_string(t) + " does not converge");

@@ -15,5 +15,5 @@ task:
   path: {kind: crank, centre: [0.5, 0], radius: 0.2, lambda2: 0.1, gamma: 2, turns: 1}
 criterion: actuator
 boundary: periodic
-initial: {elbow: up, psi: 0}
+initial: {elbow: up, psi: -1.74}  # inside the narrow feasible band of the start
 execution: {duration_s: 4, rate_hz: 1000}

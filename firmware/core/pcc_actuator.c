@@ -80,6 +80,50 @@ int pcc_actuator_jacobian(const pcc_arm_t *arm, const double *q, pcc_mat_t *J_ph
   return PCC_OK;
 }
 
+int pcc_actuator_hessian_vec(const pcc_arm_t *arm, const double *q, const double *a,
+                             const double *b, double *out) {
+  const int n = arm->n_joints;
+  pcc_kin_t kin;
+  pcc_mat_t dg;
+  pcc_fk(arm, q, &kin);
+  pcc_gravity_torque_jacobian(arm, &kin, &dg);
+  const double dx = arm->gravity_dir_W[0], dy = arm->gravity_dir_W[1];
+  for (int j = 0; j < n; ++j) {
+    /* h_pj = q_pj + q_cj g_j(q_p): q_cj g_j'' (a_p, b_p) + a_cj g_j' b_p + b_cj g_j' a_p */
+    double hab = 0.0;
+    if (arm->gravity_on) {
+      /* d2 g_j / dq_k dq_l = sum_{i >= M} w_i (c_i - p_M) x d, M = max(j, k, l) */
+      for (int k = 0; k < n; ++k) {
+        for (int l = 0; l < n; ++l) {
+          const double w = a[k] * b[l];
+          if (w == 0.0) continue;
+          int M = j > k ? j : k;
+          if (l > M) M = l;
+          double v = 0.0;
+          for (int i = M; i < n; ++i) {
+            double c[2];
+            com_W(arm, &kin, i, c);
+            const double ax = c[0] - kin.p_W[M][0], ay = c[1] - kin.p_W[M][1];
+            v += arm->link_weight[i] * (ax * dy - ay * dx);
+          }
+          hab += w * v;
+        }
+      }
+    }
+    double ga = 0.0, gb = 0.0;
+    for (int k = 0; k < n; ++k) {
+      ga += dg.a[j][k] * a[k];
+      gb += dg.a[j][k] * b[k];
+    }
+    out[j] = q[n + j] * hab + a[n + j] * gb + b[n + j] * ga;
+    double d2 = 0.0;
+    const int err = pcc_vsa_d2phi_dqc2(&arm->vsa[j], q[n + j], &d2);
+    if (err != PCC_OK) return err;
+    out[n + j] = d2 * a[n + j] * b[n + j];
+  }
+  return PCC_OK;
+}
+
 int pcc_actuator_weight(const pcc_arm_t *arm, const double *q, pcc_mat_t *W) {
   pcc_mat_t J_phi;
   const int err = pcc_actuator_jacobian(arm, q, &J_phi);

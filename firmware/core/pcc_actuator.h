@@ -24,6 +24,11 @@ int pcc_actuator_map(const pcc_arm_t *arm, const double *q, double *phi);
 /* J_phi = dh/dq (2 n_p x 2 n_p); J_phi_cp = 0. */
 int pcc_actuator_jacobian(const pcc_arm_t *arm, const double *q, pcc_mat_t *J_phi);
 
+/* Second derivative of h along a and b: out = sum_kl d2h/dq_k dq_l a_k b_l (2 n_p entries);
+ * with it d/dq (J_phi v) w = out(v, w), the term analytic NLP gradients need. */
+int pcc_actuator_hessian_vec(const pcc_arm_t *arm, const double *q, const double *a,
+                             const double *b, double *out);
+
 /* W = J_phi^T J_phi (2.33). */
 int pcc_actuator_weight(const pcc_arm_t *arm, const double *q, pcc_mat_t *W);
 

@@ -47,6 +47,17 @@ int pcc_vsa_dphi_dqc(const pcc_vsa_t *vsa, double q_c, double *dphi) {
   return PCC_OK;
 }
 
+int pcc_vsa_d2phi_dqc2(const pcc_vsa_t *vsa, double q_c, double *d2phi) {
+  if (!isfinite(q_c)) return PCC_ERR_NONFINITE;
+  if (vsa->kind == PCC_VSA_EXPONENTIAL) {
+    if (!(q_c > 0.0)) return PCC_ERR_DOMAIN;
+    *d2phi = -1.0 / (vsa->xi * q_c * q_c);
+  } else {
+    *d2phi = 0.0;
+  }
+  return PCC_OK;
+}
+
 double pcc_vsa_qc(const pcc_vsa_t *vsa, double phi_c) {
   if (vsa->kind == PCC_VSA_EXPONENTIAL) return vsa->c0 * exp(vsa->xi * phi_c);
   return vsa->qc_min +

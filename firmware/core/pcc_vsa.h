@@ -33,6 +33,8 @@ int pcc_vsa_init(pcc_vsa_t *vsa);
 int pcc_vsa_phi(const pcc_vsa_t *vsa, double q_c, double *phi_c);
 /* d h_c / d q_c, the diagonal entry of J_phi_cc (2.30). */
 int pcc_vsa_dphi_dqc(const pcc_vsa_t *vsa, double q_c, double *dphi);
+/* d2 h_c / d q_c2 (-1 / (xi q_c^2) exponential, 0 linear). */
+int pcc_vsa_d2phi_dqc2(const pcc_vsa_t *vsa, double q_c, double *d2phi);
 /* q_c(phi_c), (2.26). */
 double pcc_vsa_qc(const pcc_vsa_t *vsa, double phi_c);
 

@@ -96,6 +96,30 @@ TEST_P(JacobianTest, ActuatorJacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST_P(JacobianTest, ActuatorHessianMatchesFiniteDifferencesOfTheJacobian) {
+  const auto [n_p, m_p, gravity] = GetParam();
+  (void)m_p;
+  std::mt19937 rng(555 + n_p);
+  for (int trial = 0; trial < 10; ++trial) {
+    pcc_arm_t arm = pcc_test::RandomArm(rng, n_p, gravity);
+    const VecX q = pcc_test::RandomQ(rng, n_p);
+    const VecX a = VecX::Random(2 * n_p), b = VecX::Random(2 * n_p);
+    VecX out(2 * n_p);
+    ASSERT_EQ(pcc_actuator_hessian_vec(&arm, q.data(), a.data(), b.data(), out.data()), PCC_OK);
+    // d/ds [J_phi(q + s b) a] at s = 0
+    pcc_mat_t Jp, Jm;
+    const VecX qp = q + kStep * b, qm = q - kStep * b;
+    ASSERT_EQ(pcc_actuator_jacobian(&arm, qp.data(), &Jp), PCC_OK);
+    ASSERT_EQ(pcc_actuator_jacobian(&arm, qm.data(), &Jm), PCC_OK);
+    const VecX fd = (pcc_test::ToEigen(Jp) - pcc_test::ToEigen(Jm)) * a / (2 * kStep);
+    EXPECT_LT((out - fd).norm() / (1.0 + fd.norm()), kTol) << "trial " << trial;
+    // symmetric in a and b
+    VecX out2(2 * n_p);
+    pcc_actuator_hessian_vec(&arm, q.data(), b.data(), a.data(), out2.data());
+    EXPECT_LT((out - out2).norm(), 1e-12 * (1.0 + out.norm()));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Arms, JacobianTest,
                          ::testing::Values(std::make_tuple(3, 2, true), std::make_tuple(3, 3, false),
                                            std::make_tuple(5, 2, false), std::make_tuple(5, 3, true),

@@ -1,0 +1,354 @@
+#include "path_deformation.h"
+
+#include <nlopt.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace pcc {
+namespace {
+
+// Gauss-Legendre nodes and weights on [-1, 1].
+void GaussLegendre(int p, std::vector<double>* x, std::vector<double>* w) {
+  x->assign(p, 0.0);
+  w->assign(p, 0.0);
+  for (int i = 0; i < p; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (p + 0.5)), dp = 0.0;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1.0, p1 = z;
+      for (int k = 2; k <= p; ++k) {
+        const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = p * (z * p1 - p0) / (z * z - 1.0);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-16) break;
+    }
+    (*x)[i] = z;
+    (*w)[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+  }
+}
+
+VectorXd Winding(const Model& model, const VectorXd& q_start, const VectorXd& q_end) {
+  VectorXd d = VectorXd::Zero(model.n());
+  for (int i = 0; i < model.n_p(); ++i) d(i) = 2.0 * M_PI * std::round((q_end(i) - q_start(i)) / (2.0 * M_PI));
+  return d;
+}
+
+}  // namespace
+
+NodeSplineCost::NodeSplineCost(const Model& model, const VelocitySolver& solver, std::vector<double> t,
+                               std::vector<SelfMotionPath> self_motions, Boundary boundary, VectorXd winding,
+                               int quadrature_points)
+    : model_(model), solver_(solver), t_(std::move(t)), sm_(std::move(self_motions)), boundary_(boundary),
+      winding_(std::move(winding)) {
+  k_ = static_cast<int>(t_.size());
+  if (static_cast<int>(sm_.size()) != k_ || k_ < 3) std::abort();
+  nu_ = boundary == Boundary::kFree ? k_ : (boundary == Boundary::kPeriodic ? k_ - 1 : k_ - 2);
+  std::vector<double> gx, gw;
+  GaussLegendre(quadrature_points, &gx, &gw);
+  for (int i = 0; i + 1 < k_; ++i) {
+    const double h = t_[i + 1] - t_[i];
+    for (size_t g = 0; g < gx.size(); ++g) {
+      gauss_t_.push_back(t_[i] + 0.5 * (gx[g] + 1.0) * h);
+      gauss_w_.push_back(0.5 * gw[g] * h);
+    }
+  }
+}
+
+int NodeSplineCost::NodeOfVariable(int v) const { return boundary_ == Boundary::kFixedStart ? v + 1 : v; }
+
+std::vector<VectorXd> NodeSplineCost::Nodes(const VectorXd& u) const {
+  std::vector<VectorXd> Q(k_);
+  for (int j = 0; j < k_; ++j) Q[j] = sm_[j].At(0.0);
+  for (int v = 0; v < nu_; ++v) Q[NodeOfVariable(v)] = sm_[NodeOfVariable(v)].At(u(v));
+  if (boundary_ == Boundary::kPeriodic) Q[k_ - 1] = Q[0] + winding_;
+  return Q;
+}
+
+CubicSpline NodeSplineCost::Spline(const VectorXd& u) const {
+  const std::vector<VectorXd> Q = Nodes(u);
+  MatrixXd y(k_, model_.n());
+  for (int j = 0; j < k_; ++j) y.row(j) = Q[j].transpose();
+  return CubicSpline(t_, y, boundary_ == Boundary::kPeriodic ? CubicSpline::End::kPeriodic : CubicSpline::End::kNatural);
+}
+
+void NodeSplineCost::Bounds(VectorXd* lo, VectorXd* hi) const {
+  lo->resize(nu_);
+  hi->resize(nu_);
+  for (int v = 0; v < nu_; ++v) {
+    (*lo)(v) = sm_[NodeOfVariable(v)].psi_min();
+    (*hi)(v) = sm_[NodeOfVariable(v)].psi_max();
+  }
+}
+
+double NodeSplineCost::Evaluate(const VectorXd& u, VectorXd* grad) const {
+  const int n = model_.n();
+  const CubicSpline s = Spline(u);
+  const bool actuator = solver_.criterion() == Criterion::kActuator;
+  MatrixXd W;
+  if (!actuator) solver_.Weight(VectorXd::Zero(n), &W);  // constant weight
+  // C(j, :) accumulates sum_g w_g (wv_gj c_g + wd_gj d_g), so that dG/du_v = C(node) . dQ/du
+  MatrixXd C = MatrixXd::Zero(k_, n);
+  double G = 0.0;
+  VectorXd wv, wd, e(n), hv(n);
+  for (size_t g = 0; g < gauss_t_.size(); ++g) {
+    const double tg = gauss_t_[g], w = gauss_w_[g];
+    const VectorXd q = s.Value(tg), qd = s.Derivative(tg);
+    VectorXd c(n), d(n);
+    if (actuator) {
+      const MatrixXd Jphi = model_.ActuatorJacobian(q);
+      const VectorXd v = Jphi * qd;  // dphi/dt
+      G += w * 0.5 * v.squaredNorm();
+      if (!grad) continue;
+      d = Jphi.transpose() * v;
+      // c_l = v . d/dq_l (J_phi qd): the Hessian of h along qd and e_l
+      for (int l = 0; l < n; ++l) {
+        e.setZero();
+        e(l) = 1.0;
+        pcc_actuator_hessian_vec(&model_.arm(), q.data(), qd.data(), e.data(), hv.data());
+        c(l) = v.dot(hv);
+      }
+    } else {
+      const VectorXd Wqd = W * qd;
+      G += w * 0.5 * qd.dot(Wqd);
+      if (!grad) continue;
+      d = Wqd;
+      c.setZero();
+    }
+    s.Weights(tg, &wv, &wd);
+    for (int j = 0; j < k_; ++j) {
+      if (wv(j) == 0.0 && wd(j) == 0.0) continue;
+      C.row(j) += w * (wv(j) * c + wd(j) * d).transpose();
+    }
+  }
+  if (grad) {
+    grad->resize(nu_);
+    for (int v = 0; v < nu_; ++v) {
+      const int j = NodeOfVariable(v);
+      (*grad)(v) = C.row(j).dot(sm_[j].Tangent(u(v)));
+    }
+  }
+  return G;
+}
+
+namespace {
+
+struct NloptData {
+  const NodeSplineCost* cost;
+  int evaluations = 0;
+};
+
+double NloptObjective(const std::vector<double>& x, std::vector<double>& grad, void* data) {
+  auto* d = static_cast<NloptData*>(data);
+  ++d->evaluations;
+  const VectorXd u = Eigen::Map<const VectorXd>(x.data(), static_cast<long>(x.size()));
+  VectorXd g;
+  const double G = d->cost->Evaluate(u, grad.empty() ? nullptr : &g);
+  if (!grad.empty()) {
+    for (size_t i = 0; i < grad.size(); ++i) grad[i] = g(static_cast<long>(i));
+  }
+  return std::isfinite(G) ? G : HUGE_VAL;
+}
+
+// (3.14) on a mesh 20 times the node spacing.
+double TaskErrorIntegral(const Model& model, const TaskPath& task, const CubicSpline& s) {
+  const int per = 20;
+  double acc = 0.0, prev = 0.0;
+  const std::vector<double>& t = s.t();
+  bool first = true;
+  double t_prev = 0.0;
+  for (size_t i = 0; i + 1 < t.size(); ++i) {
+    for (int j = (i == 0 ? 0 : 1); j <= per; ++j) {
+      const double tt = t[i] + (t[i + 1] - t[i]) * j / per;
+      const double e = model.TaskError(s.Value(tt), task.X(tt)).squaredNorm();
+      if (!first) acc += 0.5 * (e + prev) * (tt - t_prev);
+      first = false;
+      prev = e;
+      t_prev = tt;
+    }
+  }
+  return acc;
+}
+
+// Largest excursion of the node spline beyond a joint limit, on the same mesh as (3.14).
+double LimitExcess(const Model& model, const CubicSpline& s) {
+  const int per = 20;
+  double worst = 0.0;
+  const std::vector<double>& t = s.t();
+  for (size_t i = 0; i + 1 < t.size(); ++i) {
+    for (int j = 0; j <= per; ++j) {
+      const VectorXd q = s.Value(t[i] + (t[i + 1] - t[i]) * j / per);
+      worst = std::max(worst, (model.q_min() - q).maxCoeff());
+      worst = std::max(worst, (q - model.q_max()).maxCoeff());
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const TaskPath& task,
+                        const std::vector<PathSample>& initial, const DeformOptions& opt) {
+  DeformResult r;
+  const int n = model.n();
+  int k = std::max(3, opt.nodes);
+  // current path as a function of t: first the initial samples, then the optimized spline
+  std::function<VectorXd(double)> current = [&](double t) { return InterpolatePath(initial, t); };
+  CubicSpline best;
+  const VectorXd winding = Winding(model, initial.front().q, initial.back().q);
+  for (int round = 0; round < opt.max_rounds; ++round) {
+    r.rounds = round + 1;
+    std::vector<double> t(k);
+    for (int j = 0; j < k; ++j) t[j] = static_cast<double>(j) / (k - 1);
+    std::vector<SelfMotionPath> sm(k);
+    bool traced = true;
+    for (int j = 0; j < k && traced; ++j) {
+      if (opt.boundary == Boundary::kPeriodic && j == k - 1) {
+        sm[j] = sm[0];  // unused: the end node is the start node shifted by the winding
+        continue;
+      }
+      VectorXd q = current(t[j]).cwiseMax(model.q_min()).cwiseMin(model.q_max());
+      MatrixXd W;
+      solver.Weight(q, &W);
+      if (!ProjectOntoTask(model, W, task.X(t[j]), opt.self_motion.tol, {}, &q)) {
+        traced = false;
+        std::ostringstream os;
+        os << "node at t = " << t[j] << " does not project onto the task";
+        r.reason = os.str();
+        break;
+      }
+      const bool fixed_end = opt.boundary == Boundary::kFixedStart && (j == 0 || j == k - 1);
+      sm[j] = TraceSelfMotion(model, solver, task.X(t[j]), q, opt.self_motion, fixed_end ? 0.0 : opt.window,
+                              fixed_end ? 0.0 : opt.window);
+      if (sm[j].psi.size() < 2 && !fixed_end) {
+        traced = false;
+        r.reason = "self-motion could not be traced at t = " + std::to_string(t[j]);
+      }
+      if (fixed_end && sm[j].psi.size() < 2) {
+        // a single configuration: give the spline two identical knots' worth of range
+        sm[j].psi = {0.0, 1e-9};
+        sm[j].q = {q, q};
+        MatrixXd y(2, n);
+        y.row(0) = q.transpose();
+        y.row(1) = q.transpose();
+        sm[j].spline = CubicSpline(sm[j].psi, y);
+      }
+    }
+    if (!traced) return r;
+    VectorXd wind = VectorXd::Zero(n);
+    if (opt.boundary == Boundary::kPeriodic) wind = winding;
+    NodeSplineCost cost(model, solver, t, sm, opt.boundary, wind, opt.quadrature_points);
+    VectorXd lo, hi;
+    cost.Bounds(&lo, &hi);
+    std::vector<double> x(cost.variables(), 0.0);
+    for (int v = 0; v < cost.variables(); ++v) x[v] = std::clamp(0.0, lo(v), hi(v));
+    nlopt::opt o(nlopt::LD_LBFGS, cost.variables());
+    o.set_lower_bounds(std::vector<double>(lo.data(), lo.data() + lo.size()));
+    o.set_upper_bounds(std::vector<double>(hi.data(), hi.data() + hi.size()));
+    NloptData data{&cost, 0};
+    o.set_min_objective(NloptObjective, &data);
+    o.set_ftol_rel(opt.ftol_rel);
+    o.set_xtol_rel(1e-12);
+    o.set_maxeval(opt.max_evaluations);
+    double minf = 0.0;
+    try {
+      const nlopt::result res = o.optimize(x, minf);
+      r.reason = "nlopt result " + std::to_string(static_cast<int>(res));
+    } catch (const nlopt::roundoff_limited&) {
+      r.reason = "nlopt: roundoff limited";
+    } catch (const std::exception& e) {
+      r.reason = std::string("nlopt: ") + e.what();
+    }
+    r.evaluations += data.evaluations;
+    const VectorXd u = Eigen::Map<const VectorXd>(x.data(), static_cast<long>(x.size()));
+    best = cost.Spline(u);
+    r.t = t;
+    r.q_nodes = cost.Nodes(u);
+    r.objective = cost.Evaluate(u, nullptr);
+    r.task_error = TaskErrorIntegral(model, task, best);
+    // does a node sit on +-s rather than on a real limit?
+    r.touches_window = false;
+    for (int v = 0; v < cost.variables(); ++v) {
+      const int j = opt.boundary == Boundary::kFixedStart ? v + 1 : v;
+      const double span = 1e-7 * (1.0 + hi(v) - lo(v));
+      if ((u(v) - lo(v) < span && sm[j].end_lo == SelfMotionEnd::kMaxLength) ||
+          (hi(v) - u(v) < span && sm[j].end_hi == SelfMotionEnd::kMaxLength)) {
+        r.touches_window = true;
+      }
+    }
+    current = [best](double tt) { return best.Value(tt); };
+    const bool outside = LimitExcess(model, best) > 1e-10;
+    if ((r.task_error > opt.task_error_tol || outside) && k < opt.max_nodes) {
+      k = 2 * k - 1;
+      continue;
+    }
+    if (r.touches_window) continue;
+    break;
+  }
+  // dense output projected onto the task
+  const int per = opt.samples_per_interval;
+  for (int i = 0; i + 1 < static_cast<int>(r.t.size()); ++i) {
+    for (int j = (i == 0 ? 0 : 1); j <= per; ++j) {
+      const double tt = r.t[i] + (r.t[i + 1] - r.t[i]) * j / per;
+      VectorXd q = best.Value(tt);
+      VectorXd qd = best.Derivative(tt);
+      // a path running along a limit: hold the joints on it while projecting
+      std::vector<int> held;
+      for (int i = 0; i < n; ++i) {
+        if (q(i) <= model.q_min()(i) || q(i) >= model.q_max()(i)) held.push_back(i);
+      }
+      q = q.cwiseMax(model.q_min()).cwiseMin(model.q_max());
+      MatrixXd W;
+      solver.Weight(q, &W);
+      const VectorXd x = task.X(tt);
+      const VectorXd q_free = q;
+      if (!ProjectOntoTask(model, W, x, 1e-12, held, &q) && !(q = q_free, ProjectOntoTask(model, W, x, 1e-12, {}, &q))) {
+        r.reason = "output sample at t = " + std::to_string(tt) + " does not project onto the task";
+        return r;
+      }
+      // velocity consistent with the task: qd + J^# (xdot - J qd)
+      const MatrixXd J = model.Jacobian(q);
+      const VectorXd res = task.XDot(tt) - J * qd;
+      pcc_mat_t Jc, Wc;
+      ToCore(J, &Jc);
+      solver.Weight(q, &W);
+      ToCore(W, &Wc);
+      pcc_wpinv_ws_t ws;
+      pcc_rank_info_t info;
+      VectorXd dqd(n);
+      pcc_wpinv_solve(&Jc, &Wc, nullptr, res.data(), PCC_WPINV_RCOND, dqd.data(), &info, &ws);
+      qd += dqd;
+      ModelWorkspace mws;
+      r.path.samples.push_back({tt, q, qd, model.JacobianCondition(q, &mws), model.TaskError(q, x).norm(),
+                                JointsAtLimits(model, q)});
+    }
+  }
+  // the spline between nodes must respect the limits too (3.1)
+  for (const auto& smp : r.path.samples) {
+    for (int i = 0; i < n; ++i) {
+      const double slack = 1e-9 * (1.0 + std::abs(smp.q(i)));
+      if (smp.q(i) < model.q_min()(i) - slack || smp.q(i) > model.q_max()(i) + slack) {
+        std::ostringstream os;
+        os << "deformed path leaves the limit of q[" << i << "] at t = " << smp.t << " (" << smp.q(i) << ")";
+        r.reason = os.str();
+        return r;
+      }
+    }
+  }
+  r.path.status = PathStatus::kCompleted;
+  r.path.t_end = 1.0;
+  r.path.cost = ActuatorCost(model, r.path.samples);
+  if (!std::isfinite(r.path.cost)) {
+    r.reason = "deformed path has a non-finite cost";
+    return r;
+  }
+  for (const auto& s : r.path.samples) r.path.max_task_error = std::max(r.path.max_task_error, s.task_error);
+  r.ok = true;
+  return r;
+}
+
+}  // namespace pcc

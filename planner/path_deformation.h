@@ -1,0 +1,80 @@
+// Path deformation (thesis sec. 3.6): a joint path is discretized into nodes, every node may only
+// move along its own self-motion (so the task holds at the nodes by construction), and the node
+// positions u_i on those self-motions are optimized with NLopt, bounded and gradient based:
+//   min G(q(u, t)) = integral of 1/2 qdot^T W(q) qdot dt   s.t.  u_min <= u <= u_max   (3.13)
+// with q(u, t) the cubic spline through the nodes. Free, fixed and periodic boundary conditions;
+// nodes are added while the task error (3.14) between nodes is above its threshold, and the
+// self-motions are traced again around the result while a bound of +-s is touched.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "instantaneous.h"
+#include "self_motion.h"
+#include "spline.h"
+#include "task_file.h"
+
+namespace pcc {
+
+struct DeformOptions {
+  Boundary boundary = Boundary::kFree;
+  int nodes = 33;                 // initial number of nodes (including both ends)
+  int max_nodes = 257;
+  double window = 0.6;            // s: self-motion arc length traced each way from a node
+  double task_error_tol = 1e-9;   // threshold on (3.14)
+  int max_rounds = 8;             // re-trace / refine rounds
+  int max_evaluations = 4000;     // per NLP solve
+  double ftol_rel = 1e-13;
+  int quadrature_points = 5;      // Gauss-Legendre points per spline interval
+  int samples_per_interval = 16;  // output density
+  SelfMotionOptions self_motion;
+};
+
+struct DeformResult {
+  bool ok = false;
+  std::string reason;             // why not ok, or how the last NLP stopped
+  std::vector<double> t;          // node times
+  std::vector<VectorXd> q_nodes;  // optimized node configurations
+  double objective = 0.0;         // G of the node spline (quadrature)
+  double task_error = 0.0;        // (3.14) of the node spline
+  bool touches_window = false;    // a node ended on +-s (not on a limit)
+  int rounds = 0;
+  int evaluations = 0;
+  PathResult path;                // dense samples projected onto the task; cost by trapezoid
+};
+
+// Deforms `initial` (samples covering t in [0, 1]) into a locally optimal path. For periodic
+// boundary conditions the end node is the start node shifted by the whole windings of the
+// initial path's joint angles.
+DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const TaskPath& task,
+                        const std::vector<PathSample>& initial, const DeformOptions& opt);
+
+// The NLP of one round, exposed for gradient tests: nodes on fixed self-motion paths.
+class NodeSplineCost {
+ public:
+  NodeSplineCost(const Model& model, const VelocitySolver& solver, std::vector<double> t,
+                 std::vector<SelfMotionPath> self_motions, Boundary boundary, VectorXd winding,
+                 int quadrature_points);
+  int variables() const { return nu_; }
+  // Node configurations for parameters u.
+  std::vector<VectorXd> Nodes(const VectorXd& u) const;
+  CubicSpline Spline(const VectorXd& u) const;
+  // G(u) and, if grad is not null, dG/du.
+  double Evaluate(const VectorXd& u, VectorXd* grad) const;
+  void Bounds(VectorXd* lo, VectorXd* hi) const;
+
+ private:
+  int NodeOfVariable(int v) const;
+  const Model& model_;
+  const VelocitySolver& solver_;
+  std::vector<double> t_;
+  std::vector<SelfMotionPath> sm_;
+  Boundary boundary_;
+  VectorXd winding_;
+  int k_, nu_;
+  std::vector<double> gauss_t_, gauss_w_;
+};
+
+}  // namespace pcc
