@@ -24,31 +24,40 @@ void CheckLimits(const Model& model, const VectorXd& q, const std::string& what)
 
 }  // namespace
 
+Config3R Configuration3R(const Model& model, const VectorXd& x, double psi, bool elbow_up, VectorXd* q) {
+  const double* l = model.arm().link_length;
+  const double wx = x(0) - l[2] * std::cos(psi), wy = x(1) - l[2] * std::sin(psi);
+  const double c2 = (wx * wx + wy * wy - l[0] * l[0] - l[1] * l[1]) / (2.0 * l[0] * l[1]);
+  if (!(c2 >= -1.0 && c2 <= 1.0)) return Config3R::kUnreachable;
+  q->resize(6);
+  (*q)(1) = (elbow_up ? -1.0 : 1.0) * std::acos(c2);
+  (*q)(0) = Wrap(std::atan2(wy, wx) - std::atan2(l[1] * std::sin((*q)(1)), l[0] + l[1] * std::cos((*q)(1))));
+  (*q)(2) = Wrap(psi - (*q)(0) - (*q)(1));
+  // f_c is linear in q_c: the J_cc block maps q_c to x_c (2.20)-(2.21)
+  q->tail(3).setOnes();
+  const MatrixXd Jcc = model.Jacobian(*q).bottomRightCorner(3, 3);
+  const double det = Jcc.determinant();
+  if (!(std::abs(det) > 1e-15)) return Config3R::kAligned;
+  q->tail(3) = Jcc.partialPivLu().solve(VectorXd(x.tail(3)));
+  return q->allFinite() ? Config3R::kOk : Config3R::kAligned;
+}
+
 InitialResult Analytic3R(const Model& model, const VectorXd& x, double psi, bool elbow_up) {
   if (model.n_p() != 3 || model.m_p() != 2) {
     throw InputError("initial: elbow/psi needs a 3R arm with a particle-planar task; give q0 instead");
   }
-  const double* l = model.arm().link_length;
-  const double wx = x(0) - l[2] * std::cos(psi), wy = x(1) - l[2] * std::sin(psi);
-  const double c2 = (wx * wx + wy * wy - l[0] * l[0] - l[1] * l[1]) / (2.0 * l[0] * l[1]);
-  if (c2 < -1.0 || c2 > 1.0) {
-    std::ostringstream os;
-    os << "initial: start position unreachable with psi = " << psi << " rad";
-    throw InputError(os.str());
+  VectorXd q;
+  switch (Configuration3R(model, x, psi, elbow_up, &q)) {
+    case Config3R::kUnreachable: {
+      std::ostringstream os;
+      os << "initial: start position unreachable with psi = " << psi << " rad";
+      throw InputError(os.str());
+    }
+    case Config3R::kAligned:
+      throw InputError("initial: two twists align at this psi; the compliance has no unique solution");
+    case Config3R::kOk:
+      break;
   }
-  VectorXd q(6);
-  q(1) = (elbow_up ? -1.0 : 1.0) * std::acos(c2);
-  q(0) = Wrap(std::atan2(wy, wx) - std::atan2(l[1] * std::sin(q(1)), l[0] + l[1] * std::cos(q(1))));
-  q(2) = Wrap(psi - q(0) - q(1));
-  // f_c is linear in q_c: the J_cc block maps q_c to x_c (2.20)-(2.21)
-  q.tail(3).setOnes();
-  const MatrixXd J = model.Jacobian(q);
-  const MatrixXd Jcc = J.bottomRightCorner(3, 3);
-  Eigen::FullPivLU<MatrixXd> lu(Jcc);
-  if (lu.rank() < 3 || std::abs(Jcc.determinant()) < 1e-12) {
-    throw InputError("initial: two twists align at this psi; the compliance has no unique solution");
-  }
-  q.tail(3) = lu.solve(x.tail(3));
   CheckLimits(model, q, "initial");
   InitialResult r;
   r.q = q;

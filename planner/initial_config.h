@@ -15,6 +15,13 @@ struct InitialResult {
   std::string method;
 };
 
+enum class Config3R { kOk, kUnreachable, kAligned };
+
+// The configuration of a 3R particle-planar arm at end-effector orientation psi (4-bar inverse
+// kinematics, elbow up: q_p2 < 0) with the unique compliance solving J_cc q_c = x_c; limits are
+// not checked. kAligned where two twists align (the compliance is not unique).
+Config3R Configuration3R(const Model& model, const VectorXd& x, double psi, bool elbow_up, VectorXd* q);
+
 // 3R particle-planar arm: the wrist follows from psi = q_p1 + q_p2 + q_p3, the 2R (4-bar) inverse
 // kinematics gives q_p1, q_p2 for the elbow (up: q_p2 < 0), and the compliance is the unique
 // solution of the linear system J_cc q_c = x_c. Throws InputError when x is unreachable at psi,

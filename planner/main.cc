@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 #include "output_files.h"
 #include "plan_export.h"
 #include "report.h"
+#include "roadmap_3r.h"
 #include "task_file.h"
 
 namespace {
@@ -35,6 +37,8 @@ modes:
                   particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
   instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
                   with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
+  roadmap         bifurcation-branch roadmap of a 3R-VSA particle task (open self-motion
+                  manifolds): coregular values, nodes, edges, routes = homotopy classes
   multistart      instantaneous paths from equally spaced start configurations, each deformed
                   into a locally optimal path (one degree of redundancy); the best is the result
 
@@ -45,6 +49,7 @@ options:
   --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J)
   --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
   --elbow up|down       override initial.elbow (3R arms)
+  --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
   --starts N            multistart: number of start configurations (default 24)
   --boundary B          override the task's boundary condition: free, fixed or periodic
   -h, --help            this text
@@ -63,7 +68,7 @@ t = 1 (outputs still written, except --out), 2 bad input or usage (one line on s
 )";
 
 struct Args {
-  std::string mode, task, summary, csv, out, plot;
+  std::string mode, task, summary, csv, out, plot, dot;
   std::optional<double> psi;
   std::optional<std::string> elbow;
   int starts = 24;
@@ -110,6 +115,7 @@ Args ParseArgs(int argc, char** argv) {
     else if (s == "--csv") a.csv = value("--csv");
     else if (s == "--out") a.out = value("--out");
     else if (s == "--plot") a.plot = value("--plot");
+    else if (s == "--dot") a.dot = value("--dot");
     else if (s == "--psi") {
       try {
         a.psi = ParseAngle(value("--psi"));
@@ -138,9 +144,10 @@ Args ParseArgs(int argc, char** argv) {
   if (pos.size() != 2) throw pcc::InputError("expected MODE and TASK.yaml (see --help)");
   a.mode = pos[0];
   a.task = pos[1];
-  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart") {
-    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init, instantaneous or multistart; see --help)");
+  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart" && a.mode != "roadmap") {
+    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init, instantaneous, roadmap or multistart; see --help)");
   }
+  if (!a.dot.empty() && a.mode != "roadmap") throw pcc::InputError("--dot goes with the roadmap mode");
   return a;
 }
 
@@ -149,14 +156,18 @@ std::string ToolsDir() {
   return PCC_TOOLS_DIR;
 }
 
-// Runs tools/plot_plan.py; throws InputError with its last stderr line on failure.
-void RunPlot(const std::string& csv, const std::string& summary, const std::string& out) {
-  const std::string script = ToolsDir() + "/plot_plan.py";
+// Runs python3 tools/SCRIPT ARGS...; throws InputError on failure.
+void RunTool(const std::string& name, const std::vector<std::string>& args) {
+  const std::string script = ToolsDir() + "/" + name;
+  std::vector<std::string> argv_s = {"python3", script};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw pcc::InputError("plot: fork failed");
   if (pid == 0) {
-    execlp("python3", "python3", script.c_str(), "--csv", csv.c_str(), "--summary", summary.c_str(), "--out",
-           out.c_str(), static_cast<char*>(nullptr));
+    execvp("python3", argv.data());
     std::perror("python3");
     _exit(127);
   }
@@ -179,9 +190,98 @@ pcc::InitialResult StartConfiguration(const pcc::TaskSpec& spec, const pcc::Mode
   throw pcc::InputError("initial: missing (give elbow/psi for a 3R arm, or q0)");
 }
 
+int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_clock::time_point t0) {
+  if (spec.arm.n_joints != 3 || spec.m_p != 2) {
+    throw pcc::InputError(args.task + ": roadmap: expected a 3R arm with a particle task, got " +
+                          std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p));
+  }
+  if (!args.csv.empty() || !args.out.empty()) throw pcc::InputError("roadmap writes --summary, --dot and --plot");
+  const pcc::Model model(spec.arm, spec.m_p, spec.arm_name);
+  pcc::RoadmapOptions ro;
+  ro.elbow_up = spec.initial.elbow_up;
+  const bool tty = isatty(2);
+  const pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro, [tty](int done, int total) {
+    if (tty) std::fprintf(stderr, "\rpcc-plan roadmap: %d/%d slices", done, total);
+    if (tty && done == total) std::fprintf(stderr, "\n");
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json j;
+  j["mode"] = "roadmap";
+  j["status"] = rm.routes > 0 ? "completed" : "infeasible";
+  if (rm.routes == 0) j["reason"] = "no route through the roadmap: no feasible joint path realizes the whole task";
+  j["task"] = {{"name", spec.name}, {"file", spec.file}, {"path", spec.path->Kind()}, {"m_p", spec.m_p}};
+  j["elbow"] = ro.elbow_up ? "up" : "down";
+  j["routes"] = rm.routes;
+  j["cyclic_routes"] = rm.cyclic_routes;
+  j["periodic_task"] = rm.periodic_task;
+  j["homotopy_classes"] = spec.boundary == pcc::Boundary::kPeriodic ? rm.cyclic_routes : rm.routes;
+  j["nodes"] = rm.nodes.size();
+  j["edges"] = rm.edges.size();
+  j["slices"] = rm.slices;
+  j["coregular_values"] = nlohmann::json::array();
+  for (const auto& c : rm.coregular) {
+    j["coregular_values"].push_back({{"t", c.t}, {"psi", c.psi}, {"alignment", c.alignment}, {"q_cc", c.q_cc},
+                                     {"q_ck", c.q_ck}, {"alpha", c.alpha}, {"psi_c", {c.psi_c_min, c.psi_c_max}},
+                                     {"feasible", c.feasible}});
+  }
+  std::map<std::string, int> kinds;
+  for (const auto& n : rm.nodes) ++kinds[n.kind];
+  j["node_kinds"] = kinds;
+  j["wall_time_s"] = wall;
+  pcc::OutputSet outputs;
+  if (!args.summary.empty()) pcc::WriteText(outputs.Add(args.summary), j.dump(2) + "\n");
+  if (!args.dot.empty()) pcc::WriteText(outputs.Add(args.dot), rm.Dot(spec.name));
+  if (!args.plot.empty()) {
+    nlohmann::json surf = j;
+    surf["arm"] = {{"link_length", {spec.arm.link_length[0], spec.arm.link_length[1], spec.arm.link_length[2]}}};
+    surf["slices_data"] = nlohmann::json::array();
+    for (const auto& [t, ivs] : rm.surface) surf["slices_data"].push_back({{"t", t}, {"intervals", ivs}});
+    // VSA positions on a grid over (t, psi), normalized to [0, 1]; null where infeasible
+    const pcc::Surface3R surface(model, *spec.path, ro.elbow_up);
+    const int gt = 300, gp = 360;
+    nlohmann::json grid = nlohmann::json::array();
+    for (int a = 0; a < gt; ++a) {
+      const double t = static_cast<double>(a) / (gt - 1);
+      nlohmann::json row = nlohmann::json::array();
+      for (int b = 0; b < gp; ++b) {
+        const double psi = -M_PI + 2.0 * M_PI * (b + 0.5) / gp;
+        pcc::VectorXd q;
+        if (!surface.Feasible(t, psi) || !surface.Configuration(t, psi, &q)) {
+          row.push_back(nullptr);
+          continue;
+        }
+        const pcc::VectorXd phi = model.Actuator(q);
+        nlohmann::json c = nlohmann::json::array();
+        for (int i = 0; i < 3; ++i) {
+          const pcc_vsa_t& v = spec.arm.vsa[i];
+          c.push_back((phi(3 + i) - v.phi_min) / (v.phi_max - v.phi_min));
+        }
+        row.push_back(c);
+      }
+      grid.push_back(row);
+    }
+    surf["vsa_grid"] = grid;
+    surf["roadmap_edges"] = nlohmann::json::array();
+    for (const auto& e : rm.edges) surf["roadmap_edges"].push_back({{"from", e.from}, {"to", e.to}, {"centreline", e.centreline}});
+    surf["roadmap_nodes"] = nlohmann::json::array();
+    for (const auto& n : rm.nodes) surf["roadmap_nodes"].push_back({{"t", n.t}, {"psi", {n.psi_lo, n.psi_hi}}, {"kind", n.kind}});
+    pcc::OutputSet scratch;
+    const std::string data = scratch.Add(args.plot + ".json");
+    pcc::WriteText(data, surf.dump() + "\n");
+    RunTool("plot_surface.py", {"--roadmap", data, "--task", args.task, "--out", outputs.Add(args.plot)});
+  }
+  outputs.Commit();
+  std::fprintf(stderr, "pcc-plan roadmap: %llu routes (%llu cyclic), %zu nodes, %zu edges, %zu coregular values, %.2f s\n",
+               static_cast<unsigned long long>(rm.routes), static_cast<unsigned long long>(rm.cyclic_routes),
+               rm.nodes.size(), rm.edges.size(), rm.coregular.size(), wall);
+  return rm.routes > 0 ? 0 : 1;
+}
+
 int Run(const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   pcc::TaskSpec spec = pcc::LoadTaskFile(args.task);
+  if (args.elbow) spec.initial.elbow_up = *args.elbow == "up";
+  if (args.mode == "roadmap") return RunRoadmap(args, spec, t0);
   if (args.psi || args.elbow) {
     if (spec.initial.mode == pcc::InitialSpec::Mode::kExplicit) {
       throw pcc::InputError("--psi/--elbow apply to elbow/psi starts; the task file gives q0");
@@ -284,7 +384,7 @@ int Run(const Args& args) {
     pcc::OutputSet scratch;
     if (csv_path.empty()) pcc::WriteText(csv_path = scratch.Add(args.plot + ".csv"), csv_text);
     if (summary_path.empty()) pcc::WriteText(summary_path = scratch.Add(args.plot + ".json"), summary_text);
-    RunPlot(csv_path, summary_path, outputs.Add(args.plot));
+    RunTool("plot_plan.py", {"--csv", csv_path, "--summary", summary_path, "--out", outputs.Add(args.plot)});
   }
   outputs.Commit();
 

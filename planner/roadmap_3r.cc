@@ -1,0 +1,407 @@
+#include "roadmap_3r.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "initial_config.h"
+
+namespace pcc {
+namespace {
+
+constexpr double kPi = M_PI;
+constexpr double kTwoPi = 2.0 * M_PI;
+
+Eigen::Vector2d Perp(const Eigen::Vector2d& r) { return {-r(1), r(0)}; }  // twist t = R90 r
+
+double WrapPi(double a) { return std::remainder(a, kTwoPi); }
+
+// 2R inverse kinematics to p with link lengths a1, a2; false if unreachable.
+bool Ik2(const Eigen::Vector2d& p, double a1, double a2, bool elbow_up, double* q1, double* q2) {
+  const double c2 = (p.squaredNorm() - a1 * a1 - a2 * a2) / (2.0 * a1 * a2);
+  if (!(c2 >= -1.0 && c2 <= 1.0)) return false;
+  *q2 = (elbow_up ? -1.0 : 1.0) * std::acos(c2);
+  *q1 = std::atan2(p(1), p(0)) - std::atan2(a2 * std::sin(*q2), a1 + a2 * std::cos(*q2));
+  return true;
+}
+
+}  // namespace
+
+Surface3R::Surface3R(const Model& model, const TaskPath& task, bool elbow_up)
+    : model_(model), task_(task), elbow_up_(elbow_up) {}
+
+bool Surface3R::Compliance(const VectorXd& x, double psi, double* qc, double* p) const {
+  const double* l = model_.arm().link_length;
+  const Eigen::Vector2d pe(x(0), x(1));
+  const Eigen::Vector2d w = pe - l[2] * Eigen::Vector2d(std::cos(psi), std::sin(psi));
+  double q1, q2;
+  if (!Ik2(w, l[0], l[1], elbow_up_, &q1, &q2)) return false;
+  const Eigen::Vector2d p2 = l[0] * Eigen::Vector2d(std::cos(q1), std::sin(q1));
+  const Eigen::Vector2d r[3] = {pe, pe - p2, pe - w};
+  // (2.14): C_x = sum q_ci t_i t_i^T, three linear equations in q_c
+  Eigen::Matrix3d M;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector2d t = Perp(r[i]);
+    M.col(i) << t(0) * t(0), t(0) * t(1), t(1) * t(1);
+  }
+  const double det = M.determinant();
+  if (!(std::abs(det) > 1e-18)) return false;
+  const Eigen::Vector3d q = M.inverse() * Eigen::Vector3d(x(2), x(3), x(4));
+  for (int i = 0; i < 3; ++i) qc[i] = q(i);
+  if (p) {
+    p[0] = q1;
+    p[1] = q2;
+    p[2] = psi - q1 - q2;
+  }
+  return true;
+}
+
+bool Surface3R::Feasible(double t, double psi) const {
+  const VectorXd x = task_.X(t);
+  double qc[3], qp[3];
+  if (!Compliance(x, psi, qc, qp)) return false;
+  const pcc_arm_t& arm = model_.arm();
+  for (int i = 0; i < 3; ++i) {
+    if (!(qc[i] >= arm.vsa[i].qc_min && qc[i] <= arm.vsa[i].qc_max)) return false;
+    if (std::isfinite(arm.qp_min[i]) || std::isfinite(arm.qp_max[i])) {
+      const double a = WrapPi(qp[i]);
+      if (a < arm.qp_min[i] || a > arm.qp_max[i]) return false;
+    }
+  }
+  return true;
+}
+
+bool Surface3R::Configuration(double t, double psi, VectorXd* q) const {
+  return Configuration3R(model_, task_.X(t), psi, elbow_up_, q) == Config3R::kOk;
+}
+
+namespace {
+
+struct AlignmentCase {
+  const char* name;
+  bool links23;   // a: t2 || t3; b: t1 || t3
+  bool straight;  // a+: q_p3 = 0, a-: pi; b+: link 3 radially outward, b-: inward
+};
+constexpr AlignmentCase kCases[] = {{"a+", true, true}, {"a-", true, false}, {"b+", false, true}, {"b-", false, false}};
+
+// Joint positions of the arm in an alignment case at x; false if it cannot be reached.
+bool AlignedPositions(const double* l, const AlignmentCase& c, const Eigen::Vector2d& pe, bool elbow_up,
+                      Eigen::Vector2d* p2, Eigen::Vector2d* p3) {
+  double q1, q2;
+  if (c.links23) {
+    const double L = c.straight ? l[1] + l[2] : std::abs(l[1] - l[2]);
+    if (!Ik2(pe, l[0], L, elbow_up, &q1, &q2)) return false;
+    *p2 = l[0] * Eigen::Vector2d(std::cos(q1), std::sin(q1));
+    const Eigen::Vector2d u = (pe - *p2).normalized();
+    *p3 = *p2 + l[1] * (c.straight || l[1] > l[2] ? u : Eigen::Vector2d(-u));
+  } else {
+    const Eigen::Vector2d u = pe.normalized();
+    *p3 = c.straight ? Eigen::Vector2d(pe - l[2] * u) : Eigen::Vector2d(pe + l[2] * u);
+    if (!Ik2(*p3, l[0], l[1], elbow_up, &q1, &q2)) return false;
+    *p2 = l[0] * Eigen::Vector2d(std::cos(q1), std::sin(q1));
+  }
+  return true;
+}
+
+// (4.8): r_i^T C_x r_k with i an aligned joint and k the independent one; NaN if not reachable.
+double RealizationResidual(const Surface3R& s, const AlignmentCase& c, double t) {
+  const VectorXd x = s.task().X(t);
+  const Eigen::Vector2d pe(x(0), x(1));
+  Eigen::Vector2d p2 = Eigen::Vector2d::Zero(), p3 = Eigen::Vector2d::Zero();
+  if (!AlignedPositions(s.model().arm().link_length, c, pe, s.elbow_up(), &p2, &p3)) return NAN;
+  Eigen::Matrix2d C;
+  C << x(2), x(3), x(3), x(4);
+  const Eigen::Vector2d ri = c.links23 ? Eigen::Vector2d(pe - p2) : pe;
+  const Eigen::Vector2d rk = c.links23 ? pe : Eigen::Vector2d(pe - p2);
+  return ri.dot(C * rk);
+}
+
+}  // namespace
+
+std::vector<CoregularValue> FindCoregularValues(const Surface3R& s) {
+  std::vector<CoregularValue> out;
+  const int grid = 4000;
+  const pcc_arm_t& arm = s.model().arm();
+  for (const AlignmentCase& c : kCases) {
+    double prev = RealizationResidual(s, c, 0.0);
+    for (int k = 1; k <= grid; ++k) {
+      const double tk = static_cast<double>(k) / grid;
+      const double cur = RealizationResidual(s, c, tk);
+      if (std::isfinite(prev) && std::isfinite(cur) && (prev == 0.0 || prev * cur < 0.0)) {
+        double lo = tk - 1.0 / grid, hi = tk;
+        const double flo = RealizationResidual(s, c, lo);
+        for (int it = 0; it < 80; ++it) {
+          const double mid = 0.5 * (lo + hi), fm = RealizationResidual(s, c, mid);
+          if ((fm < 0.0) == (flo < 0.0)) lo = mid;
+          else hi = mid;
+        }
+        CoregularValue v;
+        v.t = 0.5 * (lo + hi);
+        v.alignment = c.name;
+        const VectorXd x = s.task().X(v.t);
+        const Eigen::Vector2d pe(x(0), x(1));
+        Eigen::Vector2d p2 = Eigen::Vector2d::Zero(), p3 = Eigen::Vector2d::Zero();
+        if (!AlignedPositions(arm.link_length, c, pe, s.elbow_up(), &p2, &p3)) {
+          prev = cur;
+          continue;
+        }
+        v.psi = std::atan2(pe(1) - p3(1), pe(0) - p3(0));
+        // joints: i aligned (kept), j aligned with i, k independent
+        const int i = c.links23 ? 1 : 0, j = 2, kk = c.links23 ? 0 : 1;
+        const Eigen::Vector2d r[3] = {pe, pe - p2, pe - p3};
+        const Eigen::Vector2d ti = Perp(r[i]), tj = Perp(r[j]), tk2 = Perp(r[kk]);
+        // 2R realization C_x = q_cc t_i t_i^T + q_ck t_k t_k^T (4.6)
+        Eigen::Matrix<double, 3, 2> A;
+        A << ti(0) * ti(0), tk2(0) * tk2(0), ti(0) * ti(1), tk2(0) * tk2(1), ti(1) * ti(1), tk2(1) * tk2(1);
+        const Eigen::Vector2d sol = A.colPivHouseholderQr().solve(Eigen::Vector3d(x(2), x(3), x(4)));
+        v.q_cc = sol(0);
+        v.q_ck = sol(1);
+        v.alpha = tj.dot(ti) / ti.squaredNorm();
+        // (4.11)-(4.13): q_ci = psi_c q_cc, q_cj = (1 - psi_c) q_cc / alpha^2
+        const double a2 = v.alpha * v.alpha;
+        v.psi_c_min = std::max(arm.vsa[i].qc_min / v.q_cc, 1.0 - a2 * arm.vsa[j].qc_max / v.q_cc);
+        v.psi_c_max = std::min(arm.vsa[i].qc_max / v.q_cc, 1.0 - a2 * arm.vsa[j].qc_min / v.q_cc);
+        v.feasible = v.q_cc > 0.0 && v.q_ck >= arm.vsa[kk].qc_min && v.q_ck <= arm.vsa[kk].qc_max &&
+                     v.psi_c_min < v.psi_c_max;
+        out.push_back(v);
+      }
+      prev = cur;
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const CoregularValue& a, const CoregularValue& b) { return a.t < b.t; });
+  return out;
+}
+
+namespace {
+
+struct Interval {
+  double lo, hi;  // lo in [-pi, pi), hi > lo (may exceed pi when wrapping)
+};
+
+bool Overlap(const Interval& a, const Interval& b) {
+  for (int k = -1; k <= 1; ++k) {
+    if (a.lo < b.hi + kTwoPi * k && b.lo + kTwoPi * k < a.hi) return true;
+  }
+  return false;
+}
+
+std::vector<Interval> Slice(const Surface3R& s, double t, int cells) {
+  std::vector<char> f(cells);
+  auto psi_of = [&](int i) { return -kPi + kTwoPi * (i + 0.5) / cells; };
+  int n_feasible = 0;
+  for (int i = 0; i < cells; ++i) n_feasible += (f[i] = s.Feasible(t, psi_of(i)));
+  if (n_feasible == 0) return {};
+  if (n_feasible == cells) return {{-kPi, kPi}};
+  int k0 = 0;
+  while (f[k0]) ++k0;  // an infeasible cell
+  std::vector<double> bounds;  // alternating rising (infeasible -> feasible) and falling
+  for (int m = 0; m < cells; ++m) {
+    const int a = (k0 + m) % cells, b = (k0 + m + 1) % cells;
+    if (f[a] == f[b]) continue;
+    double lo = psi_of(a) + (k0 + m >= cells ? kTwoPi : 0.0);
+    double hi = lo + kTwoPi / cells;
+    const bool rising = !f[a];
+    for (int it = 0; it < 48; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const bool fm = s.Feasible(t, WrapPi(mid));
+      if (fm == rising) hi = mid;
+      else lo = mid;
+    }
+    bounds.push_back(0.5 * (lo + hi));
+  }
+  std::vector<Interval> out;
+  for (size_t m = 0; m + 1 < bounds.size(); m += 2) {
+    Interval iv{bounds[m], bounds[m + 1]};
+    const double shift = kTwoPi * std::floor((iv.lo + kPi) / kTwoPi);
+    iv.lo -= shift;
+    iv.hi -= shift;
+    out.push_back(iv);
+  }
+  return out;
+}
+
+// Does the segment from the singular point to the middle of `iv` at time t stay feasible?
+bool ReachesSingularity(const Surface3R& s, const CoregularValue& c, double t, const Interval& iv) {
+  const double mid = 0.5 * (iv.lo + iv.hi);
+  const double d = WrapPi(mid - c.psi);
+  for (int k = 1; k <= 400; ++k) {
+    const double f = 1e-3 + (1.0 - 1e-3) * k / 400.0;
+    if (!s.Feasible(c.t + f * (t - c.t), WrapPi(c.psi + f * d))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOptions& opt,
+                       const std::function<void(int, int)>& progress) {
+  Roadmap rm;
+  const Surface3R s(model, task, opt.elbow_up);
+  rm.coregular = FindCoregularValues(s);
+  std::vector<CoregularValue> pinches;
+  for (const auto& c : rm.coregular)
+    if (c.feasible) pinches.push_back(c);
+
+  // slice times: uniform, denser towards each coregular value, and a pair straddling it
+  std::vector<double> ts;
+  for (int k = 0; k < opt.columns; ++k) ts.push_back(static_cast<double>(k) / (opt.columns - 1));
+  std::vector<double> eps(pinches.size());
+  for (size_t p = 0; p < pinches.size(); ++p) {
+    double gap = 1.0;
+    for (size_t q = 0; q < pinches.size(); ++q)
+      if (q != p) gap = std::min(gap, std::abs(pinches[q].t - pinches[p].t));
+    eps[p] = std::min(opt.pinch_window, 0.4 * gap);
+    for (int k = 0; k < 5; ++k)
+      for (double sg : {-1.0, 1.0}) ts.push_back(pinches[p].t + sg * 0.01 * std::ldexp(1.0, -k));
+  }
+  std::vector<double> kept;
+  for (double t : ts) {
+    if (t < 0.0 || t > 1.0) continue;
+    bool inside = false;
+    for (size_t p = 0; p < pinches.size(); ++p) inside = inside || std::abs(t - pinches[p].t) < eps[p] * 0.999;
+    if (!inside) kept.push_back(t);
+  }
+  for (size_t p = 0; p < pinches.size(); ++p) {
+    kept.push_back(std::max(0.0, pinches[p].t - eps[p]));
+    kept.push_back(std::min(1.0, pinches[p].t + eps[p]));
+  }
+  std::sort(kept.begin(), kept.end());
+  kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
+  ts = kept;
+  const int nc = static_cast<int>(ts.size());
+  rm.slices = nc;
+
+  std::vector<std::vector<Interval>> cols(nc);
+  std::atomic<int> next{0}, done{0};
+  const int threads = std::max(1, opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < threads; ++w) {
+    pool.emplace_back([&]() {
+      for (int j = next++; j < nc; j = next++) {
+        cols[j] = Slice(s, ts[j], opt.psi_cells);
+        const int d = ++done;
+        if (progress && (d % 100 == 0 || d == nc)) progress(d, nc);
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+
+  // links between consecutive slices
+  std::vector<int> base(nc + 1, 0);
+  for (int j = 0; j < nc; ++j) base[j + 1] = base[j] + static_cast<int>(cols[j].size());
+  const int nv = base[nc];
+  std::vector<std::vector<int>> out(nv), in(nv);
+  std::vector<char> singular(nv, 0);
+  auto link = [&](int a, int b) {
+    if (std::find(out[a].begin(), out[a].end(), b) != out[a].end()) return;
+    out[a].push_back(b);
+    in[b].push_back(a);
+  };
+  for (int j = 0; j + 1 < nc; ++j) {
+    for (size_t a = 0; a < cols[j].size(); ++a)
+      for (size_t b = 0; b < cols[j + 1].size(); ++b)
+        if (Overlap(cols[j][a], cols[j + 1][b])) link(base[j] + static_cast<int>(a), base[j + 1] + static_cast<int>(b));
+    for (size_t p = 0; p < pinches.size(); ++p) {
+      if (std::abs(ts[j] - (pinches[p].t - eps[p])) > 1e-12 || std::abs(ts[j + 1] - (pinches[p].t + eps[p])) > 1e-12) {
+        continue;
+      }
+      // the coregular self-motion joins every region that reaches the singular point
+      for (size_t a = 0; a < cols[j].size(); ++a) {
+        if (!ReachesSingularity(s, pinches[p], ts[j], cols[j][a])) continue;
+        for (size_t b = 0; b < cols[j + 1].size(); ++b) {
+          if (!ReachesSingularity(s, pinches[p], ts[j + 1], cols[j + 1][b])) continue;
+          const int va = base[j] + static_cast<int>(a), vb = base[j + 1] + static_cast<int>(b);
+          singular[va] = singular[vb] = 1;
+          link(va, vb);
+        }
+      }
+    }
+  }
+  // roadmap nodes: slice ends, splits, merges, births, deaths, singular points
+  auto column_of = [&](int v) { return static_cast<int>(std::upper_bound(base.begin(), base.end(), v) - base.begin()) - 1; };
+  std::vector<int> node_of(nv, -1);
+  for (int v = 0; v < nv; ++v) {
+    const int j = column_of(v);
+    const bool is_node = j == 0 || j == nc - 1 || in[v].size() != 1 || out[v].size() != 1 || singular[v];
+    if (!is_node) continue;
+    const Interval& iv = cols[j][v - base[j]];
+    RoadmapNode n;
+    n.t = ts[j];
+    n.psi_lo = iv.lo;
+    n.psi_hi = iv.hi;
+    if (j == 0) n.kind = "start";
+    else if (j == nc - 1) n.kind = "end";
+    else if (singular[v]) n.kind = "singularity";
+    else if (in[v].empty()) n.kind = "birth";
+    else if (out[v].empty()) n.kind = "death";
+    else if (in[v].size() > 1) n.kind = "merge";
+    else n.kind = "split";
+    node_of[v] = static_cast<int>(rm.nodes.size());
+    rm.nodes.push_back(n);
+    if (j == 0) rm.start_nodes.push_back(node_of[v]);
+    if (j == nc - 1) rm.end_nodes.push_back(node_of[v]);
+  }
+  for (int v = 0; v < nv; ++v) {
+    if (node_of[v] < 0) continue;
+    for (int w : out[v]) {
+      RoadmapEdge e;
+      e.from = node_of[v];
+      int u = w;
+      while (node_of[u] < 0) {
+        const int j = column_of(u);
+        const Interval& iv = cols[j][u - base[j]];
+        if (e.centreline.empty() || ts[j] - e.centreline.back().first > 0.01) {
+          e.centreline.emplace_back(ts[j], WrapPi(0.5 * (iv.lo + iv.hi)));
+        }
+        u = out[u][0];
+      }
+      e.to = node_of[u];
+      rm.edges.push_back(e);
+    }
+  }
+  // count routes: nodes are in slice order, so edges go forward
+  const int nn = static_cast<int>(rm.nodes.size());
+  std::vector<std::vector<int>> adj(nn);
+  for (const auto& e : rm.edges) adj[e.from].push_back(e.to);
+  const VectorXd x0 = task.X(0.0), x1 = task.X(1.0);
+  rm.periodic_task = (x0 - x1).norm() < 1e-9;
+  for (int sn : rm.start_nodes) {
+    std::vector<uint64_t> count(nn, 0);
+    count[sn] = 1;
+    for (int v = sn; v < nn; ++v) {
+      if (!count[v]) continue;
+      for (int w : adj[v]) count[w] += count[v];
+    }
+    for (int en : rm.end_nodes) {
+      rm.routes += count[en];
+      const RoadmapNode &a = rm.nodes[sn], &b = rm.nodes[en];
+      if (rm.periodic_task && Overlap({a.psi_lo, a.psi_hi}, {b.psi_lo, b.psi_hi})) rm.cyclic_routes += count[en];
+    }
+  }
+  for (int j = 0; j < nc; ++j) {
+    std::vector<std::pair<double, double>> ivs;
+    for (const auto& iv : cols[j]) ivs.emplace_back(iv.lo, iv.hi);
+    rm.surface.emplace_back(ts[j], ivs);
+  }
+  return rm;
+}
+
+std::string Roadmap::Dot(const std::string& name) const {
+  std::ostringstream os;
+  os << "digraph \"" << name << "\" {\n  rankdir=LR;\n  node [fontsize=10];\n";
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const RoadmapNode& n = nodes[i];
+    const char* shape = n.kind == "start" || n.kind == "end" ? "circle" : n.kind == "singularity" ? "box" : "ellipse";
+    const char* fill = n.kind == "start" || n.kind == "end" ? "white" : n.kind == "singularity" ? "black" : "gray";
+    os << "  n" << i << " [label=\"" << n.kind << "\\nt=" << n.t << "\", shape=" << shape
+       << ", style=filled, fillcolor=" << fill << (n.kind == "singularity" ? ", fontcolor=white" : "") << "];\n";
+  }
+  for (size_t e = 0; e < edges.size(); ++e) os << "  n" << edges[e].from << " -> n" << edges[e].to << " [label=\"" << e << "\"];\n";
+  os << "}\n";
+  return os.str();
+}
+
+}  // namespace pcc

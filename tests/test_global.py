@@ -1,0 +1,56 @@
+"""Global planning on the thesis crank task (sec. 4.6): the roadmap of the RIKC solution surface
+and the multi-start baseline with periodic boundary conditions."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from conftest import TASKS, run_plan
+
+
+def test_crank_gamma2_roadmap_counts_routes(tmp_path):
+    s, dot, png = tmp_path / "r.json", tmp_path / "r.dot", tmp_path / "r.png"
+    rc, _, err = run_plan("roadmap", TASKS / "crank_3r_gamma2.yaml", "--summary", s, "--dot", dot, "--plot", png)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    # sec. 4.6.2: 9 routes complete the task, 5 of them cyclic
+    assert r["routes"] == 9
+    assert r["cyclic_routes"] == 5
+    assert r["homotopy_classes"] == 5  # periodic boundary conditions
+    assert sum(c["feasible"] for c in r["coregular_values"]) == 4
+    assert dot.read_text().startswith('digraph "crank_3r_gamma2"')
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_roadmap_rejects_other_arms():
+    rc, _, err = run_plan("roadmap", TASKS / "planar_5r_general.yaml")
+    assert rc == 2 and "expected a 3R arm" in err
+
+
+def test_crank_gamma2_multistart_periodic_optimum(tmp_path):
+    s, c = tmp_path / "m.json", tmp_path / "m.csv"
+    rc, _, err = run_plan("multistart", TASKS / "crank_3r_gamma2.yaml", "--starts", "12", "--summary", s, "--csv", c)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    assert r["status"] == "completed"
+    # the thesis's globally optimal cyclic path costs 7.90 (ERRATA 7)
+    assert r["cost"] == pytest.approx(7.90, rel=0.01)
+    costs = [o["cost"] for o in r["locally_optimal"]]
+    assert costs == sorted(costs) and costs[0] == r["cost"]
+    rows = list(csv.DictReader(open(c)))
+    t = np.array([float(x["t"]) for x in rows])
+    assert t[0] == 0.0 and t[-1] == 1.0
+    assert max(float(x["task_error"]) for x in rows) < 1e-6
+    for x in rows:
+        for i in (1, 2, 3):
+            assert 0.001 <= float(x[f"q_c{i}"]) <= 10.0
+    # periodic: the end configuration is the start one (joint angles modulo 2 pi)
+    q0 = np.array([float(rows[0][f"q_p{i}"]) for i in (1, 2, 3)])
+    q1 = np.array([float(rows[-1][f"q_p{i}"]) for i in (1, 2, 3)])
+    assert np.allclose(np.remainder(q1 - q0 + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-9)
+    # the cost recomputed from the actuator columns equals the reported one
+    phi = np.array([[float(x[f"phi_{k}{i}"]) for k in ("p", "c") for i in (1, 2, 3)] for x in rows])
+    dphi = np.diff(phi, axis=0) / np.diff(t)[:, None]
+    cost = float(np.sum(0.5 * np.sum(dphi ** 2, axis=1) * np.diff(t)))
+    assert cost == pytest.approx(r["cost"], rel=5e-3)

@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Draw the RIKC solution surface of a roadmap (like thesis Figs. 4.10b / 4.11b).
+
+t across, psi up; colour from the three VSA positions (red, green, blue = phi_c1..3 scaled to
+their ranges), white where no feasible configuration exists; coregular values (singular points)
+as crosses, roadmap nodes as dots and edges along their regions.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--roadmap", required=True, help="JSON written by pcc-plan roadmap --plot")
+    ap.add_argument("--task", default="", help="task file (for the title)")
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args()
+    try:
+        with open(args.roadmap) as f:
+            r = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"plot_surface: {e}", file=sys.stderr)
+        sys.exit(2)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    grid = r["vsa_grid"]
+    gt, gp = len(grid), len(grid[0])
+    img = np.ones((gp, gt, 3))
+    for a, row in enumerate(grid):
+        for b, c in enumerate(row):
+            if c is not None:
+                img[b, a] = np.clip(c, 0.0, 1.0)
+    fig, ax = plt.subplots(figsize=(12, 6.5))
+    ax.imshow(img, origin="lower", extent=[0, 1, -math.pi, math.pi], aspect="auto", interpolation="nearest")
+    for e in r.get("roadmap_edges", []):
+        cl = e["centreline"]
+        if len(cl) > 1:
+            t, p = zip(*cl)
+            p = np.unwrap(np.array(p))
+            ax.plot(t, (p + math.pi) % (2 * math.pi) - math.pi, ".", color="k", ms=1.5)
+    kinds = {"start": ("o", "w"), "end": ("o", "w"), "split": ("s", "0.5"), "merge": ("s", "0.5"),
+             "birth": ("^", "0.5"), "death": ("v", "0.5"), "singularity": ("D", "k")}
+    for n in r.get("roadmap_nodes", []):
+        m, col = kinds.get(n["kind"], ("o", "k"))
+        psi = 0.5 * (n["psi"][0] + n["psi"][1])
+        psi = (psi + math.pi) % (2 * math.pi) - math.pi
+        ax.plot(n["t"], psi, m, mfc=col, mec="k", ms=6)
+    for c in r.get("coregular_values", []):
+        ax.plot(c["t"], c["psi"], "x", color="red" if c["feasible"] else "0.6", ms=10, mew=2)
+    name = r["task"]["name"]
+    ax.set_title(f"{name}: elbow {r['elbow']}, {r['routes']} routes ({r['cyclic_routes']} cyclic), "
+                 f"{len(r['coregular_values'])} coregular values (x)")
+    ax.set_xlabel("t")
+    ax.set_ylabel("psi (end-effector orientation), rad")
+    fig.tight_layout()
+    part = args.out + ".part"
+    fig.savefig(part, dpi=100, format="png")
+    os.replace(part, args.out)
+
+
+if __name__ == "__main__":
+    main()
