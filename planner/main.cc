@@ -21,6 +21,7 @@
 #include "multistart.h"
 #include "output_files.h"
 #include "plan_export.h"
+#include "global_3r.h"
 #include "report.h"
 #include "roadmap_3r.h"
 #include "task_file.h"
@@ -37,6 +38,8 @@ modes:
                   particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
   instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
                   with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
+  global          3R-VSA particle tasks: one seed per roadmap route (homotopy class, cyclic ones
+                  for periodic boundary conditions) deformed into its local optimum; best of all
   roadmap         bifurcation-branch roadmap of a 3R-VSA particle task (open self-motion
                   manifolds): coregular values, nodes, edges, routes = homotopy classes
   multistart      instantaneous paths from equally spaced start configurations, each deformed
@@ -144,8 +147,10 @@ Args ParseArgs(int argc, char** argv) {
   if (pos.size() != 2) throw pcc::InputError("expected MODE and TASK.yaml (see --help)");
   a.mode = pos[0];
   a.task = pos[1];
-  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart" && a.mode != "roadmap") {
-    throw pcc::InputError("unknown mode '" + a.mode + "' (expected init, instantaneous, roadmap or multistart; see --help)");
+  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart" && a.mode != "roadmap" &&
+      a.mode != "global") {
+    throw pcc::InputError("unknown mode '" + a.mode +
+                          "' (expected init, instantaneous, roadmap, global or multistart; see --help)");
   }
   if (!a.dot.empty() && a.mode != "roadmap") throw pcc::InputError("--dot goes with the roadmap mode");
   return a;
@@ -307,7 +312,40 @@ int Run(const Args& args) {
   pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
   pcc::PathResult path;
   nlohmann::json extra;
-  if (args.mode == "multistart") {
+  if (args.mode == "global") {
+    if (spec.arm.n_joints != 3 || spec.m_p != 2) {
+      throw pcc::InputError(args.task + ": global: expected a 3R arm with a particle task, got " +
+                            std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p));
+    }
+    pcc::RoadmapOptions ro;
+    ro.elbow_up = spec.initial.elbow_up;
+    const pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro);
+    const bool tty = isatty(2);
+    const auto res = pcc::PlanGlobal3R(model, spec, rm, pcc::GlobalOptions(), [tty](int done, int total) {
+      if (tty) std::fprintf(stderr, "\rpcc-plan global: %d/%d routes", done, total);
+      else if (done == total || done % std::max(1, total / 10) == 0) std::fprintf(stderr, "pcc-plan global: %d/%d routes\n", done, total);
+      if (tty && done == total) std::fprintf(stderr, "\n");
+    });
+    extra["routes"] = rm.routes;
+    extra["cyclic_routes"] = rm.cyclic_routes;
+    extra["homotopy_classes"] = spec.boundary == pcc::Boundary::kPeriodic ? rm.cyclic_routes : rm.routes;
+    extra["promising_classes"] = res.size();  // every class is deformed (no bound culling)
+    extra["locally_optimal"] = nlohmann::json::array();
+    extra["failed_routes"] = nlohmann::json::array();
+    for (const auto& r : res) {
+      if (r.ok) extra["locally_optimal"].push_back({{"cost", r.cost}, {"seed_cost", r.seed_cost}, {"route", r.edges}});
+      else extra["failed_routes"].push_back({{"route", r.edges}, {"reason", r.reason}});
+    }
+    if (res.empty() || !res.front().ok) {
+      path.status = pcc::PathStatus::kInfeasible;
+      path.reason = res.empty() ? "no route through the roadmap" : "no route could be deformed: " + res.front().reason;
+    } else {
+      path = res.front().path;
+      extra["best_route"] = res.front().edges;
+      init.q = path.samples.front().q;
+      init.method = "global: best of " + std::to_string(res.size()) + " routes";
+    }
+  } else if (args.mode == "multistart") {
     if (model.n() - model.m() != 1) {
       throw pcc::InputError(args.task + ": multistart needs one degree of redundancy, got n - m = " +
                             std::to_string(model.n() - model.m()));

@@ -211,22 +211,30 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
         sm[j] = sm[0];  // unused: the end node is the start node shifted by the winding
         continue;
       }
-      VectorXd q = current(t[j]).cwiseMax(model.q_min()).cwiseMin(model.q_max());
-      MatrixXd W;
-      solver.Weight(q, &W);
-      if (!ProjectOntoTask(model, W, task.X(t[j]), opt.self_motion.tol, {}, &q)) {
-        traced = false;
-        std::ostringstream os;
-        os << "node at t = " << t[j] << " does not project onto the task";
-        r.reason = os.str();
+      const bool fixed_end = opt.boundary == Boundary::kFixedStart && (j == 0 || j == k - 1);
+      const bool interior = j > 0 && j < k - 1;
+      // a node on a singular or stalling configuration moves a little along t
+      const double h = 1.0 / (k - 1);
+      VectorXd q;
+      bool node_ok = false;
+      for (double shift : {0.0, 0.3, -0.3, 0.45, -0.45}) {
+        if (shift != 0.0 && !interior) break;
+        const double tj = static_cast<double>(j) / (k - 1) + shift * h;
+        q = current(tj).cwiseMax(model.q_min()).cwiseMin(model.q_max());
+        MatrixXd W;
+        solver.Weight(q, &W);
+        if (!ProjectOntoTask(model, W, task.X(tj), opt.self_motion.tol, {}, &q)) continue;
+        sm[j] = TraceSelfMotion(model, solver, task.X(tj), q, opt.self_motion, fixed_end ? 0.0 : opt.window,
+                                fixed_end ? 0.0 : opt.window);
+        if (sm[j].psi.size() < 2 && !fixed_end) continue;
+        t[j] = tj;
+        node_ok = true;
         break;
       }
-      const bool fixed_end = opt.boundary == Boundary::kFixedStart && (j == 0 || j == k - 1);
-      sm[j] = TraceSelfMotion(model, solver, task.X(t[j]), q, opt.self_motion, fixed_end ? 0.0 : opt.window,
-                              fixed_end ? 0.0 : opt.window);
-      if (sm[j].psi.size() < 2 && !fixed_end) {
+      if (!node_ok) {
         traced = false;
-        r.reason = "self-motion could not be traced at t = " + std::to_string(t[j]);
+        r.reason = "no self-motion could be traced near t = " + std::to_string(t[j]);
+        break;
       }
       if (fixed_end && sm[j].psi.size() < 2) {
         // a single configuration: give the spline two identical knots' worth of range

@@ -295,6 +295,7 @@ Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOp
   const int nv = base[nc];
   std::vector<std::vector<int>> out(nv), in(nv);
   std::vector<char> singular(nv, 0);
+  std::map<std::pair<int, int>, int> through_singularity;  // link -> index into rm.coregular
   auto link = [&](int a, int b) {
     if (std::find(out[a].begin(), out[a].end(), b) != out[a].end()) return;
     out[a].push_back(b);
@@ -315,6 +316,14 @@ Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOp
           if (!ReachesSingularity(s, pinches[p], ts[j + 1], cols[j + 1][b])) continue;
           const int va = base[j] + static_cast<int>(a), vb = base[j + 1] + static_cast<int>(b);
           singular[va] = singular[vb] = 1;
+          const bool overlapped = std::find(out[va].begin(), out[va].end(), vb) != out[va].end();
+          if (!overlapped) {
+            for (size_t c = 0; c < rm.coregular.size(); ++c) {
+              if (rm.coregular[c].t == pinches[p].t && rm.coregular[c].alignment == pinches[p].alignment) {
+                through_singularity[{va, vb}] = static_cast<int>(c);
+              }
+            }
+          }
           link(va, vb);
         }
       }
@@ -349,6 +358,8 @@ Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOp
     for (int w : out[v]) {
       RoadmapEdge e;
       e.from = node_of[v];
+      const auto it = through_singularity.find({v, w});
+      if (it != through_singularity.end()) e.coregular = it->second;
       int u = w;
       while (node_of[u] < 0) {
         const int j = column_of(u);
@@ -387,6 +398,28 @@ Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOp
     rm.surface.emplace_back(ts[j], ivs);
   }
   return rm;
+}
+
+std::vector<std::vector<int>> Roadmap::Routes(bool cyclic, size_t limit) const {
+  std::vector<std::vector<int>> out_edges(nodes.size());
+  for (size_t e = 0; e < edges.size(); ++e) out_edges[edges[e].from].push_back(static_cast<int>(e));
+  std::vector<std::vector<int>> routes;
+  std::vector<int> stack;
+  std::function<void(int, int)> walk = [&](int start, int v) {
+    if (routes.size() >= limit) return;
+    if (nodes[v].kind == "end") {
+      const RoadmapNode& a = nodes[start];
+      if (!cyclic || Overlap({a.psi_lo, a.psi_hi}, {nodes[v].psi_lo, nodes[v].psi_hi})) routes.push_back(stack);
+      return;
+    }
+    for (int e : out_edges[v]) {
+      stack.push_back(e);
+      walk(start, edges[e].to);
+      stack.pop_back();
+    }
+  };
+  for (int s : start_nodes) walk(s, s);
+  return routes;
 }
 
 std::string Roadmap::Dot(const std::string& name) const {

@@ -51,6 +51,7 @@ struct RoadmapNode {
 struct RoadmapEdge {
   int from = 0, to = 0;
   std::vector<std::pair<double, double>> centreline;  // (t, psi) along the region
+  int coregular = -1;  // index into Roadmap::coregular when the edge passes its singular point
 };
 
 struct Roadmap {
@@ -66,6 +67,8 @@ struct Roadmap {
   std::vector<std::pair<double, std::vector<std::pair<double, double>>>> surface;
 
   std::string Dot(const std::string& name) const;
+  // Every route as a list of edge indices (cyclic ones only if `cyclic`), at most `limit`.
+  std::vector<std::vector<int>> Routes(bool cyclic, size_t limit) const;
 };
 
 // Feasibility of (t, psi) on the surface, and the configuration there.
