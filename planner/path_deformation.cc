@@ -261,7 +261,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
     o.set_min_objective(NloptObjective, &data);
     o.set_ftol_rel(opt.ftol_rel);
     o.set_xtol_rel(1e-12);
-    o.set_maxeval(opt.max_evaluations);
+    o.set_maxeval(std::max(1, std::min(opt.max_evaluations, opt.max_total_evaluations - r.evaluations)));
     double minf = 0.0;
     try {
       const nlopt::result res = o.optimize(x, minf);
@@ -290,6 +290,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
     }
     current = [best](double tt) { return best.Value(tt); };
     const bool outside = LimitExcess(model, best) > 1e-10;
+    if (r.evaluations >= opt.max_total_evaluations) break;
     if ((r.task_error > opt.task_error_tol || outside) && k < opt.max_nodes) {
       k = 2 * k - 1;
       continue;

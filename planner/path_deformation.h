@@ -21,11 +21,12 @@ namespace pcc {
 struct DeformOptions {
   Boundary boundary = Boundary::kFree;
   int nodes = 33;                 // initial number of nodes (including both ends)
-  int max_nodes = 257;
+  int max_nodes = 129;
   double window = 0.6;            // s: self-motion arc length traced each way from a node
   double task_error_tol = 1e-9;   // threshold on (3.14)
   int max_rounds = 8;             // re-trace / refine rounds
-  int max_evaluations = 4000;     // per NLP solve
+  int max_evaluations = 3000;     // per NLP solve
+  int max_total_evaluations = 8000;  // over all rounds: a deterministic work bound
   double ftol_rel = 1e-13;
   int quadrature_points = 5;      // Gauss-Legendre points per spline interval
   int samples_per_interval = 16;  // output density

@@ -54,3 +54,16 @@ def test_crank_gamma2_multistart_periodic_optimum(tmp_path):
     dphi = np.diff(phi, axis=0) / np.diff(t)[:, None]
     cost = float(np.sum(0.5 * np.sum(dphi ** 2, axis=1) * np.diff(t)))
     assert cost == pytest.approx(r["cost"], rel=5e-3)
+
+
+def test_crank_gamma2_global_over_the_roadmap(tmp_path):
+    s = tmp_path / "g.json"
+    rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--summary", s)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    assert r["homotopy_classes"] == 5
+    # one seed per cyclic class; the best class holds the thesis's optimum 7.90
+    assert r["cost"] == pytest.approx(7.90, rel=0.01)
+    assert r["cost"] == min(o["cost"] for o in r["locally_optimal"])
+    assert len(r["locally_optimal"]) + len(r["failed_routes"]) == 5
+    assert r["best_route"] == r["locally_optimal"][0]["route"]
