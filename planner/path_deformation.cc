@@ -48,6 +48,8 @@ NodeSplineCost::NodeSplineCost(const Model& model, const VelocitySolver& solver,
   k_ = static_cast<int>(t_.size());
   if (static_cast<int>(sm_.size()) != k_ || k_ < 3) std::abort();
   nu_ = boundary == Boundary::kFree ? k_ : (boundary == Boundary::kPeriodic ? k_ - 1 : k_ - 2);
+  shape_ = CubicSpline(t_, MatrixXd::Zero(k_, model.n()),
+                       boundary == Boundary::kPeriodic ? CubicSpline::End::kPeriodic : CubicSpline::End::kNatural);
   std::vector<double> gx, gw;
   GaussLegendre(quadrature_points, &gx, &gw);
   for (int i = 0; i + 1 < k_; ++i) {
@@ -73,7 +75,7 @@ CubicSpline NodeSplineCost::Spline(const VectorXd& u) const {
   const std::vector<VectorXd> Q = Nodes(u);
   MatrixXd y(k_, model_.n());
   for (int j = 0; j < k_; ++j) y.row(j) = Q[j].transpose();
-  return CubicSpline(t_, y, boundary_ == Boundary::kPeriodic ? CubicSpline::End::kPeriodic : CubicSpline::End::kNatural);
+  return shape_.WithValues(y);
 }
 
 void NodeSplineCost::Bounds(VectorXd* lo, VectorXd* hi) const {

@@ -76,6 +76,7 @@ class NodeSplineCost {
   VectorXd winding_;
   int k_, nu_;
   std::vector<double> gauss_t_, gauss_w_;
+  CubicSpline shape_;  // knots and end conditions, factorized once
 };
 
 }  // namespace pcc

@@ -54,6 +54,19 @@ CubicSpline::CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, E
   }
 }
 
+CubicSpline CubicSpline::WithValues(const Eigen::MatrixXd& values) const {
+  const int k = knots();
+  if (values.rows() != k) std::abort();
+  CubicSpline c = *this;
+  c.y_ = values;
+  c.trend_ = Eigen::VectorXd::Zero(values.cols());
+  if (end_ == End::kPeriodic) {
+    c.trend_ = (values.row(k - 1) - values.row(0)).transpose() / (t_.back() - t_.front());
+    for (int i = 0; i < k; ++i) c.y_.row(i) -= (t_[i] - t_.front()) * c.trend_.transpose();
+  }
+  return c;
+}
+
 int CubicSpline::Interval(double t) const {
   const int last = static_cast<int>(t_.size()) - 2;
   int lo = 0, hi = last;

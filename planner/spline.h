@@ -19,6 +19,10 @@ class CubicSpline {
   // kPeriodic the last row must equal the first plus a constant offset (e.g. 2 pi windings).
   CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, End end = End::kNatural);
 
+  // The same knots and end conditions with other values: no refactorization (the second
+  // derivatives depend on the knots only).
+  CubicSpline WithValues(const Eigen::MatrixXd& values) const;
+
   int knots() const { return static_cast<int>(t_.size()); }
   int dim() const { return static_cast<int>(y_.cols()); }
   const std::vector<double>& t() const { return t_; }

@@ -41,6 +41,20 @@ TEST(CubicSpline, PeriodicMatchesSlopesAcrossTheSeamWithAnOffset) {
   EXPECT_NEAR(s.Derivative(0.0)(0), 2 * M_PI, 0.05);
 }
 
+TEST(CubicSpline, WithValuesEqualsAFreshSpline) {
+  for (auto end : {CubicSpline::End::kNatural, CubicSpline::End::kPeriodic}) {
+    std::vector<double> t = {0.0, 0.15, 0.4, 0.8, 1.0};
+    Eigen::MatrixXd a = Eigen::MatrixXd::Random(5, 2), b = Eigen::MatrixXd::Random(5, 2);
+    b.row(4) = b.row(0) + Eigen::RowVector2d(2 * M_PI, 0.0);
+    const CubicSpline shape(t, a, end), fresh(t, b, end);
+    const CubicSpline reused = shape.WithValues(b);
+    for (double tt : {0.0, 0.1, 0.5, 0.9, 1.0}) {
+      EXPECT_LT((reused.Value(tt) - fresh.Value(tt)).norm(), 1e-13);
+      EXPECT_LT((reused.Derivative(tt) - fresh.Derivative(tt)).norm(), 1e-12);
+    }
+  }
+}
+
 TEST(CubicSpline, WeightsReproduceValuesAndDerivatives) {
   for (auto end : {CubicSpline::End::kNatural, CubicSpline::End::kPeriodic}) {
     std::vector<double> t = {0.0, 0.2, 0.3, 0.7, 1.0};
