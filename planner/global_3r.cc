@@ -28,7 +28,7 @@ bool SingularConfiguration(const Surface3R& s, const CoregularValue& c, VectorXd
 }  // namespace
 
 bool RouteSeed(const Surface3R& s, const Roadmap& rm, const std::vector<int>& route, std::vector<PathSample>* out,
-               std::string* why) {
+               std::vector<std::pair<double, VectorXd>>* pinned, std::string* why) {
   // (t, psi) points along the route; psi unwrapped so the seed is continuous
   std::vector<std::pair<double, double>> pts;
   std::vector<int> singular_at;  // index into rm.coregular for points that are singular
@@ -54,6 +54,7 @@ bool RouteSeed(const Surface3R& s, const Roadmap& rm, const std::vector<int>& ro
     return false;
   }
   out->clear();
+  pinned->clear();
   for (size_t i = 0; i < pts.size(); ++i) {
     VectorXd q;
     const bool ok = singular_at[i] >= 0 ? SingularConfiguration(s, rm.coregular[singular_at[i]], &q)
@@ -68,6 +69,7 @@ bool RouteSeed(const Surface3R& s, const Roadmap& rm, const std::vector<int>& ro
       for (int j = 0; j < 3; ++j) q(j) = prev(j) + WrapPi(q(j) - prev(j));
     }
     out->push_back({pts[i].first, q, VectorXd::Zero(6), 0.0, 0.0, 0});
+    if (singular_at[i] >= 0) pinned->emplace_back(pts[i].first, q);
   }
   // velocities by finite differences (the seed only initializes the deformation)
   for (size_t i = 0; i < out->size(); ++i) {
@@ -94,10 +96,12 @@ std::vector<RouteOptimum> PlanGlobal3R(const Model& model, const TaskSpec& spec,
         r.route = i;
         r.edges = routes[i];
         std::vector<PathSample> seed;
-        if (RouteSeed(surface, rm, routes[i], &seed, &r.reason)) {
+        std::vector<std::pair<double, VectorXd>> pinned;
+        if (RouteSeed(surface, rm, routes[i], &seed, &pinned, &r.reason)) {
           r.seed_cost = ActuatorCost(model, seed);
           DeformOptions d = opt.deform;
           d.boundary = spec.boundary;
+          d.pinned = pinned;  // the class crosses these singular points
           const DeformResult dr = DeformPath(model, solver, *spec.path, seed, d);
           r.ok = dr.ok;
           r.reason = dr.reason;

@@ -30,9 +30,10 @@ struct GlobalOptions {
 };
 
 // Seed path of a route: (t, psi) along its edges' centrelines and singular points, mapped to
-// configurations; samples cover [0, 1].
+// configurations; samples cover [0, 1]. `pinned` gets the singular configurations it passes.
 bool RouteSeed(const Surface3R& surface, const Roadmap& rm, const std::vector<int>& route,
-               std::vector<PathSample>* samples, std::string* why);
+               std::vector<PathSample>* samples, std::vector<std::pair<double, VectorXd>>* pinned,
+               std::string* why);
 
 std::vector<RouteOptimum> PlanGlobal3R(const Model& model, const TaskSpec& spec, const Roadmap& rm,
                                        const GlobalOptions& opt,

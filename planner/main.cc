@@ -53,6 +53,7 @@ options:
   --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
   --elbow up|down       override initial.elbow (3R arms)
   --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
+  --max-routes N        global: deform at most N routes (default 2000)
   --starts N            multistart: number of start configurations (default 24)
   --boundary B          override the task's boundary condition: free, fixed or periodic
   -h, --help            this text
@@ -75,6 +76,7 @@ struct Args {
   std::optional<double> psi;
   std::optional<std::string> elbow;
   int starts = 24;
+  int max_routes = 2000;
   std::optional<std::string> boundary;
 };
 
@@ -136,6 +138,14 @@ Args ParseArgs(int argc, char** argv) {
         throw pcc::InputError("--starts: expected an integer in 1..100000, got '" + v + "'");
       }
       a.starts = static_cast<int>(n);
+    } else if (s == "--max-routes") {
+      const std::string v = value("--max-routes");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > 10000000) {
+        throw pcc::InputError("--max-routes: expected an integer in 1..10000000, got '" + v + "'");
+      }
+      a.max_routes = static_cast<int>(n);
     } else if (s == "--boundary") {
       a.boundary = value("--boundary");
       if (*a.boundary != "free" && *a.boundary != "fixed" && *a.boundary != "periodic") {
@@ -321,7 +331,9 @@ int Run(const Args& args) {
     ro.elbow_up = spec.initial.elbow_up;
     const pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro);
     const bool tty = isatty(2);
-    const auto res = pcc::PlanGlobal3R(model, spec, rm, pcc::GlobalOptions(), [tty](int done, int total) {
+    pcc::GlobalOptions go;
+    go.max_routes = static_cast<size_t>(args.max_routes);
+    const auto res = pcc::PlanGlobal3R(model, spec, rm, go, [tty](int done, int total) {
       if (tty) std::fprintf(stderr, "\rpcc-plan global: %d/%d routes", done, total);
       else if (done == total || done % std::max(1, total / 10) == 0) std::fprintf(stderr, "pcc-plan global: %d/%d routes\n", done, total);
       if (tty && done == total) std::fprintf(stderr, "\n");
@@ -336,9 +348,12 @@ int Run(const Args& args) {
       if (r.ok) extra["locally_optimal"].push_back({{"cost", r.cost}, {"seed_cost", r.seed_cost}, {"route", r.edges}});
       else extra["failed_routes"].push_back({{"route", r.edges}, {"reason", r.reason}});
     }
-    if (res.empty() || !res.front().ok) {
+    if (res.empty()) {
       path.status = pcc::PathStatus::kInfeasible;
-      path.reason = res.empty() ? "no route through the roadmap" : "no route could be deformed: " + res.front().reason;
+      path.reason = "no route through the roadmap: no feasible joint path realizes the whole task";
+    } else if (!res.front().ok) {
+      path.status = pcc::PathStatus::kTerminated;  // the task is feasible; the planner failed
+      path.reason = "no route could be deformed (" + std::to_string(res.size()) + " tried): " + res.front().reason;
     } else {
       path = res.front().path;
       extra["best_route"] = res.front().edges;

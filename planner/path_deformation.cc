@@ -42,12 +42,19 @@ VectorXd Winding(const Model& model, const VectorXd& q_start, const VectorXd& q_
 
 NodeSplineCost::NodeSplineCost(const Model& model, const VelocitySolver& solver, std::vector<double> t,
                                std::vector<SelfMotionPath> self_motions, Boundary boundary, VectorXd winding,
-                               int quadrature_points)
+                               int quadrature_points, std::vector<char> fixed_nodes)
     : model_(model), solver_(solver), t_(std::move(t)), sm_(std::move(self_motions)), boundary_(boundary),
       winding_(std::move(winding)) {
   k_ = static_cast<int>(t_.size());
   if (static_cast<int>(sm_.size()) != k_ || k_ < 3) std::abort();
-  nu_ = boundary == Boundary::kFree ? k_ : (boundary == Boundary::kPeriodic ? k_ - 1 : k_ - 2);
+  for (int j = 0; j < k_; ++j) {
+    const bool end = j == 0 || j == k_ - 1;
+    if (boundary == Boundary::kFixedStart && end) continue;
+    if (boundary == Boundary::kPeriodic && j == k_ - 1) continue;
+    if (j < static_cast<int>(fixed_nodes.size()) && fixed_nodes[j]) continue;
+    var_nodes_.push_back(j);
+  }
+  nu_ = static_cast<int>(var_nodes_.size());
   shape_ = CubicSpline(t_, MatrixXd::Zero(k_, model.n()),
                        boundary == Boundary::kPeriodic ? CubicSpline::End::kPeriodic : CubicSpline::End::kNatural);
   std::vector<double> gx, gw;
@@ -60,8 +67,6 @@ NodeSplineCost::NodeSplineCost(const Model& model, const VelocitySolver& solver,
     }
   }
 }
-
-int NodeSplineCost::NodeOfVariable(int v) const { return boundary_ == Boundary::kFixedStart ? v + 1 : v; }
 
 std::vector<VectorXd> NodeSplineCost::Nodes(const VectorXd& u) const {
   std::vector<VectorXd> Q(k_);
@@ -204,24 +209,55 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
   const VectorXd winding = Winding(model, initial.front().q, initial.back().q);
   for (int round = 0; round < opt.max_rounds; ++round) {
     r.rounds = round + 1;
-    std::vector<double> t(k);
-    for (int j = 0; j < k; ++j) t[j] = static_cast<double>(j) / (k - 1);
-    std::vector<SelfMotionPath> sm(k);
+    std::vector<double> t;
+    std::vector<int> pin_of;  // index into opt.pinned, or -1
+    {
+      const double h = 1.0 / (k - 1);
+      std::vector<std::pair<double, int>> knots;
+      for (int j = 0; j < k; ++j) {
+        const double tj = static_cast<double>(j) / (k - 1);
+        bool near_pin = false;
+        for (const auto& p : opt.pinned) near_pin = near_pin || (j > 0 && j < k - 1 && std::abs(tj - p.first) < 0.35 * h);
+        if (!near_pin) knots.emplace_back(tj, -1);
+      }
+      for (size_t p = 0; p < opt.pinned.size(); ++p) {
+        if (opt.pinned[p].first > 0.0 && opt.pinned[p].first < 1.0) knots.emplace_back(opt.pinned[p].first, static_cast<int>(p));
+      }
+      std::sort(knots.begin(), knots.end());
+      for (const auto& kn : knots) {
+        t.push_back(kn.first);
+        pin_of.push_back(kn.second);
+      }
+    }
+    const int kk = static_cast<int>(t.size());
+    std::vector<SelfMotionPath> sm(kk);
+    std::vector<char> fixed_nodes(kk, 0);
     bool traced = true;
-    for (int j = 0; j < k && traced; ++j) {
-      if (opt.boundary == Boundary::kPeriodic && j == k - 1) {
+    for (int j = 0; j < kk && traced; ++j) {
+      if (opt.boundary == Boundary::kPeriodic && j == kk - 1) {
         sm[j] = sm[0];  // unused: the end node is the start node shifted by the winding
         continue;
       }
-      const bool fixed_end = opt.boundary == Boundary::kFixedStart && (j == 0 || j == k - 1);
-      const bool interior = j > 0 && j < k - 1;
-      // a node on a singular or stalling configuration moves a little along t
-      const double h = 1.0 / (k - 1);
+      if (pin_of[j] >= 0) {  // a fixed configuration
+        const VectorXd& q = opt.pinned[pin_of[j]].second;
+        sm[j].psi = {0.0, 1e-9};
+        sm[j].q = {q, q};
+        MatrixXd y(2, n);
+        y.row(0) = q.transpose();
+        y.row(1) = q.transpose();
+        sm[j].spline = CubicSpline(sm[j].psi, y);
+        fixed_nodes[j] = 1;
+        continue;
+      }
+      const bool fixed_end = opt.boundary == Boundary::kFixedStart && (j == 0 || j == kk - 1);
+      const bool interior = j > 0 && j < kk - 1;
+      // a node on a singular or stalling configuration moves a little along t, inside its gaps
+      const double h = interior ? std::min(t[j] - t[j - 1], t[j + 1] - t[j]) : 0.0;
       VectorXd q;
       bool node_ok = false;
       for (double shift : {0.0, 0.3, -0.3, 0.45, -0.45}) {
         if (shift != 0.0 && !interior) break;
-        const double tj = static_cast<double>(j) / (k - 1) + shift * h;
+        const double tj = t[j] + shift * h;
         q = current(tj).cwiseMax(model.q_min()).cwiseMin(model.q_max());
         MatrixXd W;
         solver.Weight(q, &W);
@@ -251,7 +287,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
     if (!traced) return r;
     VectorXd wind = VectorXd::Zero(n);
     if (opt.boundary == Boundary::kPeriodic) wind = winding;
-    NodeSplineCost cost(model, solver, t, sm, opt.boundary, wind, opt.quadrature_points);
+    NodeSplineCost cost(model, solver, t, sm, opt.boundary, wind, opt.quadrature_points, fixed_nodes);
     VectorXd lo, hi;
     cost.Bounds(&lo, &hi);
     std::vector<double> x(cost.variables(), 0.0);
@@ -283,7 +319,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
     // does a node sit on +-s rather than on a real limit?
     r.touches_window = false;
     for (int v = 0; v < cost.variables(); ++v) {
-      const int j = opt.boundary == Boundary::kFixedStart ? v + 1 : v;
+      const int j = cost.NodeOfVariable(v);
       const double span = 1e-7 * (1.0 + hi(v) - lo(v));
       if ((u(v) - lo(v) < span && sm[j].end_lo == SelfMotionEnd::kMaxLength) ||
           (hi(v) - u(v) < span && sm[j].end_hi == SelfMotionEnd::kMaxLength)) {
@@ -332,7 +368,8 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
       pcc_rank_info_t info;
       VectorXd dqd(n);
       pcc_wpinv_solve(&Jc, &Wc, nullptr, res.data(), PCC_WPINV_RCOND, dqd.data(), &info, &ws);
-      qd += dqd;
+      // at (or next to) a singular point the correction is ill-posed: keep the spline's slope
+      if (info.cond < 1e6) qd += dqd;
       ModelWorkspace mws;
       r.path.samples.push_back({tt, q, qd, model.JacobianCondition(q, &mws), model.TaskError(q, x).norm(),
                                 JointsAtLimits(model, q)});

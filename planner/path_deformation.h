@@ -31,6 +31,9 @@ struct DeformOptions {
   int quadrature_points = 5;      // Gauss-Legendre points per spline interval
   int samples_per_interval = 16;  // output density
   SelfMotionOptions self_motion;
+  // configurations the path must pass at given times (e.g. the singular point of a coregular
+  // value the homotopy class crosses); they become fixed nodes
+  std::vector<std::pair<double, VectorXd>> pinned;
 };
 
 struct DeformResult {
@@ -57,8 +60,9 @@ class NodeSplineCost {
  public:
   NodeSplineCost(const Model& model, const VelocitySolver& solver, std::vector<double> t,
                  std::vector<SelfMotionPath> self_motions, Boundary boundary, VectorXd winding,
-                 int quadrature_points);
+                 int quadrature_points, std::vector<char> fixed_nodes = {});
   int variables() const { return nu_; }
+  int NodeOfVariable(int v) const { return var_nodes_[v]; }
   // Node configurations for parameters u.
   std::vector<VectorXd> Nodes(const VectorXd& u) const;
   CubicSpline Spline(const VectorXd& u) const;
@@ -67,7 +71,6 @@ class NodeSplineCost {
   void Bounds(VectorXd* lo, VectorXd* hi) const;
 
  private:
-  int NodeOfVariable(int v) const;
   const Model& model_;
   const VelocitySolver& solver_;
   std::vector<double> t_;
@@ -75,6 +78,7 @@ class NodeSplineCost {
   Boundary boundary_;
   VectorXd winding_;
   int k_, nu_;
+  std::vector<int> var_nodes_;
   std::vector<double> gauss_t_, gauss_w_;
   CubicSpline shape_;  // knots and end conditions, factorized once
 };

@@ -36,12 +36,25 @@ for t in block_3r planar_5r_particle planar_5r_general planar_5r_general_jointno
   plans="$plans\"$t\": $best, "
 done
 
-python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" <<'PY'
+# global planning on the crank task (sec. 4.6), periodic boundary conditions
+global_runs=""
+for run in "roadmap:2" "roadmap:10" "global:2" "multistart:2" "multistart:10"; do
+  mode=${run%%:*}
+  g=${run#*:}
+  "$BIN/pcc-plan" "$mode" "$ROOT/tasks/crank_3r_gamma$g.yaml" --summary "$OUT/$mode$g.json" >/dev/null 2>&1 || true
+  global_runs="$global_runs\"${mode}_gamma$g\": $(python3 -c "
 import json, sys
-out, j3, j5, i3, i5, plans = sys.argv[1:]
+s = json.load(open(sys.argv[1]))
+print(json.dumps({k: s.get(k) for k in ('wall_time_s', 'cost', 'routes', 'cyclic_routes', 'status')}))" "$OUT/$mode$g.json"), "
+done
+
+python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" "{${global_runs%, }}" <<'PY'
+import json, sys
+out, j3, j5, i3, i5, plans, glob = sys.argv[1:]
 r = {"sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
                   dict(json.loads(j5), instructions_per_call=int(i5))],
-     "plan_wall_time_s_best_of_3": json.loads(plans)}
+     "plan_wall_time_s_best_of_3": json.loads(plans),
+     "crank": json.loads(glob)}
 open(out, "w").write(json.dumps(r, indent=2) + "\n")
 for s in r["sns_step"]:
     print(f"  {s['case']}-VSA (n = {s['n']}, m = {s['m']}): median {s['median_us']:.2f} us, "
@@ -49,5 +62,11 @@ for s in r["sns_step"]:
 print("chapter-2 plans, wall time (best of 3):")
 for k, v in r["plan_wall_time_s_best_of_3"].items():
     print(f"  {k:32s} {v:.3f} s")
+print("crank task (sec. 4.6), periodic:")
+for k, v in r["crank"].items():
+    extra = f", cost {v['cost']:.4f}" if v.get("cost") else ""
+    if v.get("routes") is not None:
+        extra += f", {v['routes']} routes ({v['cyclic_routes']} cyclic)"
+    print(f"  {k:22s} {v['status']}, {v['wall_time_s']:.1f} s{extra}")
 print(f"report: {out}")
 PY
