@@ -29,10 +29,11 @@ Config3R Configuration3R(const Model& model, const VectorXd& x, double psi, bool
   const double wx = x(0) - l[2] * std::cos(psi), wy = x(1) - l[2] * std::sin(psi);
   const double c2 = (wx * wx + wy * wy - l[0] * l[0] - l[1] * l[1]) / (2.0 * l[0] * l[1]);
   if (!(c2 >= -1.0 && c2 <= 1.0)) return Config3R::kUnreachable;
-  q->resize(6);
+  q->resize(model.n());
   (*q)(1) = (elbow_up ? -1.0 : 1.0) * std::acos(c2);
   (*q)(0) = Wrap(std::atan2(wy, wx) - std::atan2(l[1] * std::sin((*q)(1)), l[0] + l[1] * std::cos((*q)(1))));
   (*q)(2) = Wrap(psi - (*q)(0) - (*q)(1));
+  if (model.kinematic_only()) return Config3R::kOk;
   // f_c is linear in q_c: the J_cc block maps q_c to x_c (2.20)-(2.21)
   q->tail(3).setOnes();
   const MatrixXd Jcc = model.Jacobian(*q).bottomRightCorner(3, 3);

@@ -211,7 +211,7 @@ int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_
                           std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p));
   }
   if (!args.csv.empty() || !args.out.empty()) throw pcc::InputError("roadmap writes --summary, --dot and --plot");
-  const pcc::Model model(spec.arm, spec.m_p, spec.arm_name);
+  const pcc::Model model = pcc::MakeModel(spec);
   pcc::RoadmapOptions ro;
   ro.elbow_up = spec.initial.elbow_up;
   const bool tty = isatty(2);
@@ -312,7 +312,7 @@ int Run(const Args& args) {
   std::unique_ptr<pcc::Model> model_ptr;
   pcc::InitialResult init;
   try {
-    model_ptr = std::make_unique<pcc::Model>(spec.arm, spec.m_p, spec.arm_name);
+    model_ptr = std::make_unique<pcc::Model>(pcc::MakeModel(spec));
     init = StartConfiguration(spec, *model_ptr);
   } catch (const pcc::InputError& e) {
     throw pcc::InputError(args.task + ": " + e.what());

@@ -44,8 +44,8 @@ MatrixXd FromCore(const pcc_mat_t& in) {
   return out;
 }
 
-Model::Model(const pcc_arm_t& arm, int m_p, std::string arm_name)
-    : arm_(arm), m_p_(m_p), arm_name_(std::move(arm_name)) {
+Model::Model(const pcc_arm_t& arm, int m_p, std::string arm_name, bool kinematic_only, VectorXd transmission)
+    : arm_(arm), m_p_(m_p), kinematic_only_(kinematic_only), rho_(std::move(transmission)), arm_name_(std::move(arm_name)) {
   if (m_p != 2 && m_p != 3) throw InputError("task dimension m_p: expected 2 or 3, got " + std::to_string(m_p));
   int bad = -1;
   const int err = pcc_arm_init(&arm_, &bad);
@@ -53,12 +53,24 @@ Model::Model(const pcc_arm_t& arm, int m_p, std::string arm_name)
     throw InputError(std::string("arm: ") + CoreErrorName(err) +
                      (bad >= 0 ? " at joint " + std::to_string(bad + 1) : std::string()));
   }
-  q_min_.resize(n());
-  q_max_.resize(n());
-  pcc_arm_q_limits(&arm_, q_min_.data(), q_max_.data());
+  VectorXd lo(2 * n_p()), hi(2 * n_p());
+  pcc_arm_q_limits(&arm_, lo.data(), hi.data());
+  q_min_ = lo.head(n());
+  q_max_ = hi.head(n());
+  if (rho_.size() == 0) rho_ = VectorXd::Ones(n_p());
+  if (rho_.size() != n_p()) throw InputError(ExpectedGot("transmission ratios", n_p(), rho_.size()));
 }
 
 VectorXd Model::Forward(const VectorXd& q) const {
+  if (kinematic_only_) {
+    pcc_kin_t kin;
+    pcc_fk(&arm_, q.data(), &kin);
+    VectorXd x(m());
+    x(0) = kin.p_W[n_p()][0];
+    x(1) = kin.p_W[n_p()][1];
+    if (m_p_ == 3) x(2) = kin.psi;
+    return x;
+  }
   VectorXd x(m());
   pcc_forward(&arm_, m_p_, q.data(), x.data());
   return x;
@@ -66,11 +78,18 @@ VectorXd Model::Forward(const VectorXd& q) const {
 
 MatrixXd Model::Jacobian(const VectorXd& q) const {
   pcc_mat_t J;
+  if (kinematic_only_) {
+    pcc_kin_t kin;
+    pcc_fk(&arm_, q.data(), &kin);
+    pcc_jacobian_pp(&kin, m_p_, &J);
+    return FromCore(J);
+  }
   pcc_total_jacobian(&arm_, m_p_, q.data(), &J);
   return FromCore(J);
 }
 
 VectorXd Model::Actuator(const VectorXd& q) const {
+  if (kinematic_only_) return rho_.cwiseProduct(q);
   VectorXd phi(n());
   const int err = pcc_actuator_map(&arm_, q.data(), phi.data());
   if (err != PCC_OK) phi.setConstant(NAN);
@@ -78,6 +97,7 @@ VectorXd Model::Actuator(const VectorXd& q) const {
 }
 
 MatrixXd Model::ActuatorJacobian(const VectorXd& q) const {
+  if (kinematic_only_) return rho_.asDiagonal();
   pcc_mat_t J;
   if (pcc_actuator_jacobian(&arm_, q.data(), &J) != PCC_OK) return MatrixXd::Constant(n(), n(), NAN);
   return FromCore(J);
@@ -106,7 +126,7 @@ std::vector<Eigen::Vector2d> Model::JointPositions(const VectorXd& q) const {
 }
 
 double Model::JacobianCondition(const VectorXd& q, ModelWorkspace* ws) const {
-  pcc_total_jacobian(&arm_, m_p_, q.data(), &ws->J);
+  ToCore(Jacobian(q), &ws->J);
   pcc_rank_info_t info;
   pcc_rank_info(&ws->J, PCC_WPINV_RCOND, &info, &ws->lsq);
   return info.cond;

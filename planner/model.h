@@ -36,13 +36,18 @@ struct ModelWorkspace {
 
 class Model {
  public:
-  // Validates the arm (throws InputError with the core's reason).
-  Model(const pcc_arm_t& arm, int m_p, std::string arm_name);
+  // Validates the arm (throws InputError with the core's reason). A kinematic-only model has
+  // q = q_p and x = x_p (no compliance coordinates); its actuators are the joints through the
+  // transmission ratios rho (phi_i = rho_i q_i, W = diag(rho^2) for the actuator criterion, (3.15)).
+  Model(const pcc_arm_t& arm, int m_p, std::string arm_name, bool kinematic_only = false,
+        VectorXd transmission = VectorXd());
 
   int n_p() const { return arm_.n_joints; }
-  int n() const { return 2 * arm_.n_joints; }
+  int n() const { return kinematic_only_ ? arm_.n_joints : 2 * arm_.n_joints; }
   int m_p() const { return m_p_; }
-  int m() const { return pcc_task_m(m_p_); }
+  int m() const { return kinematic_only_ ? m_p_ : pcc_task_m(m_p_); }
+  bool kinematic_only() const { return kinematic_only_; }
+  const VectorXd& transmission() const { return rho_; }
   const pcc_arm_t& arm() const { return arm_; }
   const std::string& arm_name() const { return arm_name_; }
   const VectorXd& q_min() const { return q_min_; }
@@ -64,6 +69,8 @@ class Model {
  private:
   pcc_arm_t arm_;
   int m_p_;
+  bool kinematic_only_;
+  VectorXd rho_;
   std::string arm_name_;
   VectorXd q_min_, q_max_;
 };

@@ -112,8 +112,9 @@ double NodeSplineCost::Evaluate(const VectorXd& u, VectorXd* grad) const {
       G += w * 0.5 * v.squaredNorm();
       if (!grad) continue;
       d = Jphi.transpose() * v;
-      // c_l = v . d/dq_l (J_phi qd): the Hessian of h along qd and e_l
-      for (int l = 0; l < n; ++l) {
+      // c_l = v . d/dq_l (J_phi qd): the Hessian of h along qd and e_l (zero when h is linear)
+      c.setZero();
+      for (int l = 0; l < n && !model_.kinematic_only(); ++l) {
         e.setZero();
         e(l) = 1.0;
         pcc_actuator_hessian_vec(&model_.arm(), q.data(), qd.data(), e.data(), hv.data());

@@ -44,7 +44,8 @@ nlohmann::json Summary(const TaskSpec& spec, const Model& model, const InitialRe
   j["q1"] = Array(path.samples.empty() ? init.q : path.samples.back().q);
   j["events"] = nlohmann::json::array();
   for (const auto& e : path.events) j["events"].push_back({{"t", e.t}, {"index", e.index}, {"kind", e.kind}});
-  j["task"] = {{"name", spec.name}, {"file", spec.file}, {"path", spec.path->Kind()}, {"m_p", model.m_p()}};
+  j["task"] = {{"name", spec.name}, {"file", spec.file}, {"path", spec.path->Kind()}, {"m_p", model.m_p()},
+               {"kinematic_only", model.kinematic_only()}};
   j["criterion"] = CriterionName(spec.criterion);
   j["arm"] = ArmJson(model.arm(), model.arm_name());
   j["initial"] = {{"method", init.method}, {"task_error", init.task_error}, {"iterations", init.iterations}};
@@ -62,7 +63,9 @@ std::string PathCsv(const Model& model, const TaskPath& task, const PathResult& 
   std::ostringstream os;
   const int n_p = model.n_p(), m = model.m();
   os << "t";
-  for (const char* g : {"q_p", "q_c", "phi_p", "phi_c"})
+  const std::vector<const char*> groups = model.kinematic_only() ? std::vector<const char*>{"q_p", "phi_p"}
+                                                                 : std::vector<const char*>{"q_p", "q_c", "phi_p", "phi_c"};
+  for (const char* g : groups)
     for (int i = 1; i <= n_p; ++i) os << ',' << g << i;
   for (int i = 1; i <= m; ++i) os << ",x_" << i;
   os << ",task_error,cond_J,saturated\n";

@@ -94,14 +94,17 @@ MatrixXd Compliance(const YAML::Node& n, int m_p, const std::string& where) {
 }
 
 // A pose + compliance node: {position, orientation (general planar only), compliance}.
-VectorXd TaskPoint(const YAML::Node& n, int m_p, const std::string& where, std::set<std::string> extra = {}) {
-  std::set<std::string> keys = {"position", "compliance"};
+VectorXd TaskPoint(const YAML::Node& n, int m_p, const std::string& where, std::set<std::string> extra = {},
+                   bool kinematic_only = false) {
+  std::set<std::string> keys = {"position"};
+  if (!kinematic_only) keys.insert("compliance");
   if (m_p == 3) keys.insert("orientation");
   keys.insert(extra.begin(), extra.end());
   CheckKeys(n, where, keys);
   VectorXd pose(m_p);
   pose.head(2) = Vector(Require(n, "position", where), where + ".position", 2);
   if (m_p == 3) pose(2) = Scalar(Require(n, "orientation", where), where + ".orientation");
+  if (kinematic_only) return pose;
   return TaskVector(pose, Compliance(Require(n, "compliance", where), m_p, where + ".compliance"));
 }
 
@@ -137,7 +140,7 @@ void ParseArm(const YAML::Node& n, TaskSpec* spec) {
   const int n_p = arm.n_joints;
   for (int i = 0; i < n_p; ++i) {
     const std::string wi = w + ".links[" + std::to_string(i) + "]";
-    CheckKeys(links[i], wi, {"length", "weight", "com"});
+    CheckKeys(links[i], wi, {"length", "weight", "com", "transmission"});
     arm.link_length[i] = Positive(Require(links[i], "length", wi), wi + ".length");
     arm.link_weight[i] = links[i]["weight"] ? Scalar(links[i]["weight"], wi + ".weight") : 0.0;
     arm.com_fraction[i] = links[i]["com"] ? Scalar(links[i]["com"], wi + ".com") : 0.5;
@@ -145,6 +148,11 @@ void ParseArm(const YAML::Node& n, TaskSpec* spec) {
     if (arm.com_fraction[i] < 0.0 || arm.com_fraction[i] > 1.0) Fail(wi + ".com", "must be in [0, 1]");
     arm.qp_min[i] = -INFINITY;
     arm.qp_max[i] = INFINITY;
+  }
+  spec->transmission = VectorXd::Ones(n_p);
+  for (int i = 0; i < n_p; ++i) {
+    const std::string wi = w + ".links[" + std::to_string(i) + "]";
+    if (links[i]["transmission"]) spec->transmission(i) = Positive(links[i]["transmission"], wi + ".transmission");
   }
   const YAML::Node g = n["gravity"];
   if (!g || (g.IsScalar() && g.Scalar() == "off")) {
@@ -166,7 +174,11 @@ void ParseArm(const YAML::Node& n, TaskSpec* spec) {
       arm.qp_max[i] = hi(i);
     }
   }
-  const YAML::Node vsa = Require(n, "vsa", w);
+  YAML::Node vsa = n["vsa"];
+  if (!vsa && spec->kinematic_only) {  // unused by kinematic-only tasks; the core still validates one
+    vsa = YAML::Load("{profile: exponential, phi: [0, 1.5707963267948966], compliance: [0.001, 10]}");
+  }
+  if (!vsa) Fail(w, "missing key 'vsa'");
   for (int i = 0; i < n_p; ++i) {
     if (vsa.IsSequence()) {
       if (static_cast<int>(vsa.size()) != n_p) Fail(w + ".vsa", ExpectedGot("VSA entries", n_p, static_cast<long>(vsa.size())));
@@ -177,17 +189,17 @@ void ParseArm(const YAML::Node& n, TaskSpec* spec) {
   }
 }
 
-std::unique_ptr<TaskPath> ParsePath(const YAML::Node& n, int m_p) {
+std::unique_ptr<TaskPath> ParsePath(const YAML::Node& n, int m_p, bool kin) {
   const std::string w = "task.path";
   if (!n.IsMap()) Fail(w, "expected a mapping");
   const std::string kind = Require(n, "kind", w).as<std::string>();
   if (kind == "linear") {
     CheckKeys(n, w, {"kind", "start", "end"});
-    return MakeLinearPath(TaskPoint(Require(n, "start", w), m_p, w + ".start"),
-                          TaskPoint(Require(n, "end", w), m_p, w + ".end"), m_p);
+    return MakeLinearPath(TaskPoint(Require(n, "start", w), m_p, w + ".start", {}, kin),
+                          TaskPoint(Require(n, "end", w), m_p, w + ".end", {}, kin), m_p, kin);
   }
   if (kind == "block" || kind == "crank") {
-    if (m_p != 2) Fail(w, "'" + kind + "' is a particle-planar path (task.coordinates: particle)");
+    if (m_p != 2 || kin) Fail(w, "'" + kind + "' is a particle-planar compliance path (task.coordinates: particle)");
   }
   if (kind == "block") {
     CheckKeys(n, w, {"kind", "start", "end", "lambda2"});
@@ -212,11 +224,11 @@ std::unique_ptr<TaskPath> ParsePath(const YAML::Node& n, int m_p) {
     for (size_t i = 0; i < wp.size(); ++i) {
       const std::string wi = w + ".waypoints[" + std::to_string(i) + "]";
       t.push_back(Scalar(Require(wp[i], "t", wi), wi + ".t"));
-      x.push_back(TaskPoint(wp[i], m_p, wi, {"t"}));
+      x.push_back(TaskPoint(wp[i], m_p, wi, {"t"}, kin));
       if (i > 0 && !(t[i] > t[i - 1])) Fail(wi + ".t", "waypoint times must increase strictly");
     }
     if (t.front() != 0.0 || t.back() != 1.0) Fail(w + ".waypoints", "first waypoint needs t: 0 and last t: 1");
-    return MakeSplinePath(t, x, m_p);
+    return MakeSplinePath(t, x, m_p, kin);
   }
   Fail(w + ".kind", "expected linear, block, crank or spline, got '" + kind + "'");
 }
@@ -230,7 +242,7 @@ void ParseInitial(const YAML::Node& n, TaskSpec* spec, int n_q) {
     in.mode = InitialSpec::Mode::kExplicit;
     in.q0 = Vector(n["q0"], w + ".q0", n_q);
     const std::string units = n["units"] ? n["units"].as<std::string>() : "rad";
-    if (units == "deg") in.q0.head(n_q / 2) *= M_PI / 180.0;
+    if (units == "deg") in.q0.head(spec->arm.n_joints) *= M_PI / 180.0;
     else if (units != "rad") Fail(w + ".units", "expected 'rad' or 'deg' (applies to the joint angles)");
     if (const YAML::Node h = n["hold"]) {
       if (!h.IsSequence()) Fail(w + ".hold", "expected a list of 1-based q indices");
@@ -254,15 +266,16 @@ TaskSpec Parse(const YAML::Node& root) {
   TaskSpec spec;
   CheckKeys(root, "task file", {"name", "arm", "task", "criterion", "boundary", "initial", "execution", "integrator"});
   spec.name = root["name"] ? root["name"].as<std::string>() : std::string("task");
-  ParseArm(Require(root, "arm", "task file"), &spec);
   const YAML::Node task = Require(root, "task", "task file");
   CheckKeys(task, "task", {"coordinates", "path"});
   const std::string coords = task["coordinates"] ? task["coordinates"].as<std::string>() : "particle";
-  if (coords == "particle") spec.m_p = 2;
-  else if (coords == "general") spec.m_p = 3;
-  else Fail("task.coordinates", "expected 'particle' or 'general', got '" + coords + "'");
-  spec.path = ParsePath(Require(task, "path", "task"), spec.m_p);
-  const int n_q = 2 * spec.arm.n_joints;
+  if (coords == "particle" || coords == "particle-kinematic") spec.m_p = 2;
+  else if (coords == "general" || coords == "general-kinematic") spec.m_p = 3;
+  else Fail("task.coordinates", "expected particle, general, particle-kinematic or general-kinematic, got '" + coords + "'");
+  spec.kinematic_only = coords.find("-kinematic") != std::string::npos;
+  ParseArm(Require(root, "arm", "task file"), &spec);
+  spec.path = ParsePath(Require(task, "path", "task"), spec.m_p, spec.kinematic_only);
+  const int n_q = (spec.kinematic_only ? 1 : 2) * spec.arm.n_joints;
   if (const YAML::Node c = root["criterion"]) {
     if (c.IsScalar()) {
       const std::string s = c.Scalar();
@@ -303,6 +316,10 @@ TaskSpec Parse(const YAML::Node& root) {
 }
 
 }  // namespace
+
+Model MakeModel(const TaskSpec& spec) {
+  return Model(spec.arm, spec.m_p, spec.arm_name, spec.kinematic_only, spec.transmission);
+}
 
 TaskSpec ParseTaskText(const std::string& text, const std::string& origin) {
   try {

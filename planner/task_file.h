@@ -43,6 +43,8 @@ struct TaskSpec {
   std::string arm_name;
   pcc_arm_t arm{};
   int m_p = 2;
+  bool kinematic_only = false;  // coordinates particle-kinematic / general-kinematic: no compliance
+  VectorXd transmission;        // per joint, phi_i = rho_i q_i (kinematic-only arms)
   std::unique_ptr<TaskPath> path;
   Criterion criterion = Criterion::kActuator;
   Boundary boundary = Boundary::kFree;
@@ -51,6 +53,9 @@ struct TaskSpec {
   ExecutionSpec execution;
   IntegratorSpec integrator;
 };
+
+// The model the spec describes (throws InputError for an invalid arm).
+Model MakeModel(const TaskSpec& spec);
 
 // Parses and validates a task file; throws InputError("FILE: where: what") on any problem.
 TaskSpec LoadTaskFile(const std::string& path);

@@ -17,7 +17,8 @@ int SortIndex(int m_p, int a, int b) {
 
 class LinearPath final : public TaskPath {
  public:
-  LinearPath(VectorXd x0, VectorXd x1, int m_p) : TaskPath(m_p), x0_(std::move(x0)), x1_(std::move(x1)) {}
+  LinearPath(VectorXd x0, VectorXd x1, int m_p, bool kin)
+      : TaskPath(m_p, kin), x0_(std::move(x0)), x1_(std::move(x1)) {}
   VectorXd X(double t) const override { return (1.0 - t) * x0_ + t * x1_; }
   VectorXd XDot(double) const override { return x1_ - x0_; }
   std::string Kind() const override { return "linear"; }
@@ -81,7 +82,7 @@ class CrankPath final : public TaskPath {
 
 class SplinePath final : public TaskPath {
  public:
-  SplinePath(std::vector<double> t, const std::vector<VectorXd>& x, int m_p) : TaskPath(m_p) {
+  SplinePath(std::vector<double> t, const std::vector<VectorXd>& x, int m_p, bool kin) : TaskPath(m_p, kin) {
     MatrixXd y(x.size(), m());
     for (size_t i = 0; i < x.size(); ++i) y.row(i) = x[i].transpose();
     spline_ = CubicSpline(std::move(t), y, CubicSpline::End::kNatural);
@@ -105,8 +106,8 @@ VectorXd TaskVector(const VectorXd& pose, const MatrixXd& C_x) {
   return x;
 }
 
-std::unique_ptr<TaskPath> MakeLinearPath(const VectorXd& x0, const VectorXd& x1, int m_p) {
-  return std::make_unique<LinearPath>(x0, x1, m_p);
+std::unique_ptr<TaskPath> MakeLinearPath(const VectorXd& x0, const VectorXd& x1, int m_p, bool kinematic_only) {
+  return std::make_unique<LinearPath>(x0, x1, m_p, kinematic_only);
 }
 
 std::unique_ptr<TaskPath> MakeBlockPath(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
@@ -120,8 +121,8 @@ std::unique_ptr<TaskPath> MakeCrankPath(const Eigen::Vector2d& centre, double ra
 }
 
 std::unique_ptr<TaskPath> MakeSplinePath(const std::vector<double>& t,
-                                         const std::vector<VectorXd>& x, int m_p) {
-  return std::make_unique<SplinePath>(t, x, m_p);
+                                         const std::vector<VectorXd>& x, int m_p, bool kinematic_only) {
+  return std::make_unique<SplinePath>(t, x, m_p, kinematic_only);
 }
 
 }  // namespace pcc

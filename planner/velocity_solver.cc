@@ -13,6 +13,10 @@ VelocitySolver::VelocitySolver(const Model& model, Criterion criterion, VectorXd
 bool VelocitySolver::Weight(const VectorXd& q, MatrixXd* W) const {
   switch (criterion_) {
     case Criterion::kActuator: {
+      if (model_.kinematic_only()) {
+        *W = model_.transmission().array().square().matrix().asDiagonal();
+        return true;
+      }
       pcc_mat_t Wc;
       if (pcc_actuator_weight(&model_.arm(), q.data(), &Wc) != PCC_OK) return false;
       *W = FromCore(Wc);
@@ -31,7 +35,7 @@ bool VelocitySolver::Weight(const VectorXd& q, MatrixXd* W) const {
 int VelocitySolver::Solve(const VectorXd& q, const VectorXd& x_dot, double dt, const VectorXd* qd_pref,
                           VectorXd* qd, pcc_sns_result_t* result) {
   const int n = model_.n();
-  pcc_total_jacobian(&model_.arm(), model_.m_p(), q.data(), &ws_.J);
+  ToCore(model_.Jacobian(q), &ws_.J);
   MatrixXd W;
   if (!Weight(q, &W)) return PCC_ERR_DOMAIN;
   ToCore(W, &ws_.W);

@@ -1,4 +1,4 @@
-# expect: arm: unknown key
+# expect: task file: missing key 'task'
 # Thesis sec. 2.5: a 3R-VSA arm in a vertical plane slides a block along a surface into a wall.
 # Position (2.37), compliance (2.38)-(2.40); gravity compensation on; minimum actuator velocity.
 name: block_3r
