@@ -24,6 +24,7 @@
 #include "global_3r.h"
 #include "report.h"
 #include "roadmap_3r.h"
+#include "roadmap_rik3r.h"
 #include "task_file.h"
 
 namespace {
@@ -212,6 +213,29 @@ int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_
   }
   if (!args.csv.empty() || !args.out.empty()) throw pcc::InputError("roadmap writes --summary, --dot and --plot");
   const pcc::Model model = pcc::MakeModel(spec);
+  if (model.kinematic_only()) {
+    if (!args.dot.empty() || !args.plot.empty()) {
+      throw pcc::InputError("roadmap: --dot and --plot are for compliance tasks; kinematic tasks report counts");
+    }
+    const pcc::RikRoadmap rk = pcc::BuildRikRoadmap3R(model, *spec.path);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json j;
+    j["mode"] = "roadmap";
+    j["status"] = "completed";
+    j["task"] = {{"name", spec.name}, {"file", spec.file}, {"path", spec.path->Kind()}, {"kinematic_only", true}};
+    j["coregular_radii"] = rk.coregular_radii;
+    j["crossings"] = nlohmann::json::array();
+    for (const auto& c : rk.crossings) j["crossings"].push_back({{"t", c.t}, {"radius", c.radius}});
+    j["sub_tasks"] = rk.sequence;
+    j["homotopy_classes"] = rk.homotopy_classes;
+    j["wall_time_s"] = wall;
+    pcc::OutputSet outputs;
+    if (!args.summary.empty()) pcc::WriteText(outputs.Add(args.summary), j.dump(2) + "\n");
+    outputs.Commit();
+    std::fprintf(stderr, "pcc-plan roadmap: %zu coregular crossings, %s: %llu homotopy classes, %.3f s\n",
+                 rk.crossings.size(), rk.sequence.c_str(), static_cast<unsigned long long>(rk.homotopy_classes), wall);
+    return 0;
+  }
   pcc::RoadmapOptions ro;
   ro.elbow_up = spec.initial.elbow_up;
   const bool tty = isatty(2);
@@ -323,6 +347,9 @@ int Run(const Args& args) {
   pcc::PathResult path;
   nlohmann::json extra;
   if (args.mode == "global") {
+    if (spec.kinematic_only) {
+      throw pcc::InputError(args.task + ": global: kinematic-only tasks are planned with multistart for now");
+    }
     if (spec.arm.n_joints != 3 || spec.m_p != 2) {
       throw pcc::InputError(args.task + ": global: expected a 3R arm with a particle task, got " +
                             std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p));

@@ -105,8 +105,14 @@ MatrixXd Model::ActuatorJacobian(const VectorXd& q) const {
 
 VectorXd Model::TaskError(const VectorXd& q, const VectorXd& x) const {
   const VectorXd f = Forward(q);
-  VectorXd e(m());
-  pcc_task_error(m_p_, f.data(), x.data(), e.data());
+  // the core's error covers [x_p; x_c]; a kinematic-only task uses its x_p part
+  double fe[PCC_MAX_X] = {0}, xe[PCC_MAX_X] = {0}, ee[PCC_MAX_X];
+  for (int i = 0; i < m(); ++i) {
+    fe[i] = f(i);
+    xe[i] = x(i);
+  }
+  pcc_task_error(m_p_, fe, xe, ee);
+  const VectorXd e = Eigen::Map<const VectorXd>(ee, m());
   return e;
 }
 

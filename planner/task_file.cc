@@ -174,11 +174,11 @@ void ParseArm(const YAML::Node& n, TaskSpec* spec) {
       arm.qp_max[i] = hi(i);
     }
   }
-  YAML::Node vsa = n["vsa"];
-  if (!vsa && spec->kinematic_only) {  // unused by kinematic-only tasks; the core still validates one
-    vsa = YAML::Load("{profile: exponential, phi: [0, 1.5707963267948966], compliance: [0.001, 10]}");
-  }
-  if (!vsa) Fail(w, "missing key 'vsa'");
+  // kinematic-only tasks do not use VSAs; the core still validates one, so they get a default
+  const YAML::Node vsa = n["vsa"] ? YAML::Node(n["vsa"])
+                         : spec->kinematic_only
+                             ? YAML::Load("{profile: exponential, phi: [0, 1.5707963267948966], compliance: [0.001, 10]}")
+                             : Require(n, "vsa", w);
   for (int i = 0; i < n_p; ++i) {
     if (vsa.IsSequence()) {
       if (static_cast<int>(vsa.size()) != n_p) Fail(w + ".vsa", ExpectedGot("VSA entries", n_p, static_cast<long>(vsa.size())));

@@ -67,3 +67,34 @@ def test_crank_gamma2_global_over_the_roadmap(tmp_path):
     assert r["cost"] == min(o["cost"] for o in r["locally_optimal"])
     assert len(r["locally_optimal"]) + len(r["failed_routes"]) == 5
     assert r["best_route"] == r["locally_optimal"][0]["route"]
+
+
+@pytest.mark.parametrize("task,classes,sequence", [
+    # sec. 3.7.2: Tasks 1-3 (Figs. 3.4-3.7) and sec. 3.7.3, the 12-crossing task
+    ("rik_3r_task1.yaml", 2, "R1^S1, R2^T2"),
+    ("rik_3r_task2.yaml", 6, "R1^S1, R2^C2, R3^T1"),
+    ("rik_3r_task3.yaml", 10, "R1^C1"),
+    ("rik_3r_12crossings.yaml", 4556250,
+     "R1^S1, R2^C2, R3^C1, R4^C2, R5^C1, R6^C2, R7^C1, R8^C2, R9^C1, R10^C2, R11^C1, R12^C2, R13^T1"),
+])
+def test_kinematic_3r_roadmap_counts_homotopy_classes(tmp_path, task, classes, sequence):
+    s = tmp_path / "r.json"
+    rc, _, err = run_plan("roadmap", TASKS / task, "--summary", s)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    assert r["sub_tasks"] == sequence
+    assert r["homotopy_classes"] == classes
+    assert r["coregular_radii"] == pytest.approx([0.2, 1 / 3, 0.4 + 1 / 3 - 4 / 15], abs=1e-12)
+
+
+def test_kinematic_task_plans_without_compliance_columns(tmp_path):
+    s, c = tmp_path / "s.json", tmp_path / "p.csv"
+    rc, _, err = run_plan("multistart", TASKS / "rik_3r_12crossings.yaml", "--starts", "4", "--boundary", "free",
+                          "--summary", s, "--csv", c)
+    assert rc == 0, err
+    header = open(c).readline().strip().split(",")
+    assert header[:7] == ["t", "q_p1", "q_p2", "q_p3", "phi_p1", "phi_p2", "phi_p3"]
+    r = json.loads(s.read_text())
+    assert r["status"] == "completed"
+    assert r["cost"] <= r["initial_cost_range"][0] + 1e-9  # deformation never makes the best seed worse
+    assert max(float(x["task_error"]) for x in csv.DictReader(open(c))) < 1e-6

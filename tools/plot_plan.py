@@ -63,6 +63,7 @@ def main():
     lengths = arm["link_length"]
     pmin, pmax = arm["phi_c_min"], arm["phi_c_max"]
     t = np.array(c["t"])
+    compliance = "q_c1" in c  # kinematic-only tasks have no compliance columns
 
     fig = plt.figure(figsize=(13, 8.5))
     gs = fig.add_gridspec(2, 3, height_ratios=[1.4, 1])
@@ -77,11 +78,11 @@ def main():
     t_end = t[-1]
     k_snap = sorted({int(np.argmin(np.abs(t - s))) for s in np.linspace(0.0, t_end, args.snapshots)})
     c_all = []
-    for k in k_snap:
+    for k in (k_snap if compliance else []):
         a = np.array([[c[f"x_{m_p + 1}"][k], c[f"x_{m_p + 2}"][k]],
                       [c[f"x_{m_p + 2}"][k], c[f"x_{2 * m_p + 1 if m_p == 2 else m_p + 4}"][k]]])
         c_all.append(a)
-    radius_max = max(float(np.max(np.linalg.eigvalsh(a))) for a in c_all)
+    radius_max = max((float(np.max(np.linalg.eigvalsh(a))) for a in c_all), default=1.0)
     scale = 0.08 * sum(lengths) / radius_max
     for j, k in enumerate(k_snap):
         pts = joint_points(lengths, [c[f"q_p{i + 1}"][k] for i in range(n)])
@@ -89,35 +90,42 @@ def main():
         shade = 0.25 + 0.55 * j / max(1, len(k_snap) - 1)
         ax_arm.plot(xs, ys, "-", color=(shade, shade, shade), lw=2.5, zorder=1)
         for i in range(n):
-            phi = c[f"phi_c{i + 1}"][k]
-            u = (phi - pmin[i]) / (pmax[i] - pmin[i])
+            u = 0.5
+            if compliance:
+                u = (c[f"phi_c{i + 1}"][k] - pmin[i]) / (pmax[i] - pmin[i])
             ax_arm.scatter([xs[i]], [ys[i]], s=60, color=cmap(min(max(u, 0.0), 1.0)), edgecolor="k", zorder=3)
         ax_arm.plot([xs[-1]], [ys[-1]], "k.", zorder=4)
-        w, v = np.linalg.eigh(c_all[j])
-        ang = math.degrees(math.atan2(v[1, 1], v[0, 1]))
-        ax_arm.add_patch(Ellipse((xs[-1], ys[-1]), 2 * scale * w[1], 2 * scale * w[0], angle=ang,
-                                 fill=False, color="tab:red", lw=1.2, zorder=2))
+        if compliance:
+            w, v = np.linalg.eigh(c_all[j])
+            ang = math.degrees(math.atan2(v[1, 1], v[0, 1]))
+            ax_arm.add_patch(Ellipse((xs[-1], ys[-1]), 2 * scale * w[1], 2 * scale * w[0], angle=ang,
+                                     fill=False, color="tab:red", lw=1.2, zorder=2))
         ax_arm.annotate(f"t={t[k]:.2f}", (xs[-1], ys[-1]), textcoords="offset points", xytext=(4, -12), fontsize=7)
     ex = [c["x_1"][k] for k in range(len(t))]
     ey = [c["x_2"][k] for k in range(len(t))]
     ax_arm.plot(ex, ey, ":", color="tab:blue", lw=1, label="end-effector path")
     ax_arm.set_aspect("equal")
+    subtitle = (f"\ncompliance ellipse radii = eigenvalues of C_x x {scale:.2g}" if compliance else "")
     ax_arm.set_title(f"{summary['task']['name']}: {summary['status']} (t_end = {summary['t_end']:.4g}, "
-                     f"cost = {summary['cost']:.4g})\ncompliance ellipse radii = eigenvalues of C_x "
-                     f"x {scale:.2g}", fontsize=10)
+                     f"cost = {summary['cost']:.4g}){subtitle}", fontsize=10)
     ax_arm.set_xlabel("x / L")
     ax_arm.set_ylabel("y / L")
-    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 1))
-    fig.colorbar(sm, ax=ax_arm, fraction=0.03, label="VSA position (phi_c - min) / range")
+    if compliance:
+        sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 1))
+        fig.colorbar(sm, ax=ax_arm, fraction=0.03, label="VSA position (phi_c - min) / range")
 
     # (b) actuator profiles
     for i in range(n):
         ax_phip.plot(t, c[f"phi_p{i + 1}"], label=f"phi_p{i + 1}")
-        ax_phic.plot(t, c[f"phi_c{i + 1}"], label=f"phi_c{i + 1}")
-    ax_phic.axhline(min(pmin), color="k", ls="--", lw=0.8)
-    ax_phic.axhline(max(pmax), color="k", ls="--", lw=0.8)
+        if compliance:
+            ax_phic.plot(t, c[f"phi_c{i + 1}"], label=f"phi_c{i + 1}")
+        else:
+            ax_phic.plot(t, c[f"q_p{i + 1}"], label=f"q_p{i + 1}")
+    if compliance:
+        ax_phic.axhline(min(pmin), color="k", ls="--", lw=0.8)
+        ax_phic.axhline(max(pmax), color="k", ls="--", lw=0.8)
     ax_phip.set_title("primary actuators")
-    ax_phic.set_title("VSA actuators (limits dashed)")
+    ax_phic.set_title("VSA actuators (limits dashed)" if compliance else "joint angles")
     for ax in (ax_phip, ax_phic):
         ax.set_xlabel("t")
         ax.set_ylabel("rad")
@@ -136,11 +144,15 @@ def main():
         lab = e["kind"] if i < 0 else f"{e['kind']} " + (f"q_p{i + 1}" if i < n else f"q_c{i - n + 1}")
         ax_cond.annotate(f"{lab}\nt={e['t']:.3f}", (e["t"], ax_cond.get_ylim()[1]), fontsize=7,
                          rotation=90, va="top", ha="right", color=col)
-    for i in range(n):
-        ax_qc.semilogy(t, c[f"q_c{i + 1}"], label=f"q_c{i + 1}")
-    ax_qc.axhline(min(arm["q_c_min"]), color="k", ls="--", lw=0.8)
-    ax_qc.axhline(max(arm["q_c_max"]), color="k", ls="--", lw=0.8)
-    ax_qc.set_title("joint compliances")
+    if compliance:
+        for i in range(n):
+            ax_qc.semilogy(t, c[f"q_c{i + 1}"], label=f"q_c{i + 1}")
+        ax_qc.axhline(min(arm["q_c_min"]), color="k", ls="--", lw=0.8)
+        ax_qc.axhline(max(arm["q_c_max"]), color="k", ls="--", lw=0.8)
+        ax_qc.set_title("joint compliances")
+    else:
+        ax_qc.plot(t, c["task_error"], label="task error")
+        ax_qc.set_title("task error |f(q) - x(t)|")
     ax_qc.set_xlabel("t")
     ax_qc.legend(fontsize=7, ncol=2)
     ax_qc.grid(alpha=0.3, which="both")
