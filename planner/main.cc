@@ -81,30 +81,6 @@ struct Args {
   std::optional<std::string> boundary;
 };
 
-double ParseAngle(const std::string& s) {
-  // same syntax as the task file: a number or k*pi/d
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() && *end == '\0' && std::isfinite(v)) return v;
-  double k = 1.0, d = 1.0;
-  std::string t = s;
-  bool neg = false;
-  if (!t.empty() && t[0] == '-') {
-    neg = true;
-    t = t.substr(1);
-  }
-  const size_t p = t.find("pi");
-  if (p == std::string::npos) throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + s + "'");
-  std::string pre = t.substr(0, p), post = t.substr(p + 2);
-  if (!pre.empty() && pre.back() == '*') pre.pop_back();
-  if (!pre.empty()) k = std::stod(pre);
-  if (!post.empty()) {
-    if (post[0] != '/') throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + s + "'");
-    d = std::stod(post.substr(1));
-  }
-  return (neg ? -1.0 : 1.0) * k * M_PI / d;
-}
-
 Args ParseArgs(int argc, char** argv) {
   Args a;
   std::vector<std::string> pos;
@@ -123,11 +99,10 @@ Args ParseArgs(int argc, char** argv) {
     else if (s == "--plot") a.plot = value("--plot");
     else if (s == "--dot") a.dot = value("--dot");
     else if (s == "--psi") {
-      try {
-        a.psi = ParseAngle(value("--psi"));
-      } catch (const std::logic_error&) {
-        throw pcc::InputError("--psi: expected a number or k*pi/d");
-      }
+      const std::string v = value("--psi");
+      double psi;
+      if (!pcc::ParseNumber(v, &psi)) throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + v + "'");
+      a.psi = psi;
     } else if (s == "--elbow") {
       a.elbow = value("--elbow");
       if (*a.elbow != "up" && *a.elbow != "down") throw pcc::InputError("--elbow: expected up or down, got '" + *a.elbow + "'");

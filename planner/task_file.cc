@@ -2,9 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -38,25 +38,10 @@ YAML::Node Require(const YAML::Node& n, const std::string& key, const std::strin
   return v;
 }
 
-// A number, or an expression "[-][k][*]pi[/d]" such as pi/2 or -3*pi/4.
 double Scalar(const YAML::Node& n, const std::string& where) {
   if (!n.IsScalar()) Fail(where, "expected a number");
-  const std::string s = n.Scalar();
-  static const std::regex pi_re(R"(^\s*(-)?\s*([0-9]*\.?[0-9]+)?\s*\*?\s*pi\s*(/\s*([0-9]*\.?[0-9]+))?\s*$)");
-  std::smatch mt;
   double v;
-  if (std::regex_match(s, mt, pi_re)) {
-    v = M_PI;
-    if (mt[2].matched) v *= std::stod(mt[2].str());
-    if (mt[4].matched) v /= std::stod(mt[4].str());
-    if (mt[1].matched) v = -v;
-  } else {
-    std::istringstream is(s);
-    is >> v;
-    std::string rest;
-    if (is.fail() || (is >> rest)) Fail(where, "expected a number, got '" + s + "'");
-  }
-  if (!std::isfinite(v)) Fail(where, "value must be finite, got '" + s + "'");
+  if (!ParseNumber(n.Scalar(), &v)) Fail(where, "expected a number, got '" + n.Scalar() + "'");
   return v;
 }
 
@@ -316,6 +301,38 @@ TaskSpec Parse(const YAML::Node& root) {
 }
 
 }  // namespace
+
+bool ParseNumber(const std::string& text, double* value) {
+  std::string s;
+  for (char c : text)
+    if (!std::isspace(static_cast<unsigned char>(c))) s += c;
+  auto number = [](const std::string& t, double* v) {
+    if (t.empty()) return false;
+    std::istringstream is(t);
+    is >> *v;
+    std::string rest;
+    return !is.fail() && !(is >> rest);
+  };
+  double v = 0.0;
+  const size_t p = s.find("pi");
+  if (p == std::string::npos) {
+    if (!number(s, &v)) return false;
+  } else {
+    std::string pre = s.substr(0, p), post = s.substr(p + 2);
+    double sign = 1.0, k = 1.0, d = 1.0;
+    if (!pre.empty() && pre[0] == '-') {
+      sign = -1.0;
+      pre.erase(0, 1);
+    }
+    if (!pre.empty() && pre.back() == '*') pre.pop_back();
+    if (!pre.empty() && !number(pre, &k)) return false;
+    if (!post.empty() && (post[0] != '/' || !number(post.substr(1), &d))) return false;
+    v = sign * k * M_PI / d;
+  }
+  if (!std::isfinite(v)) return false;
+  *value = v;
+  return true;
+}
 
 Model MakeModel(const TaskSpec& spec) {
   return Model(spec.arm, spec.m_p, spec.arm_name, spec.kinematic_only, spec.transmission);

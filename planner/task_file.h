@@ -54,6 +54,9 @@ struct TaskSpec {
   IntegratorSpec integrator;
 };
 
+// A number, or "[-][k][*]pi[/d]" (pi/2, -3*pi/4, 2pi). False if `text` is neither or not finite.
+bool ParseNumber(const std::string& text, double* value);
+
 // The model the spec describes (throws InputError for an invalid arm).
 Model MakeModel(const TaskSpec& spec);
 
