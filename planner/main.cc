@@ -312,7 +312,8 @@ int Run(const Args& args) {
   pcc::InitialResult init;
   try {
     model_ptr = std::make_unique<pcc::Model>(pcc::MakeModel(spec));
-    init = StartConfiguration(spec, *model_ptr);
+    // global planning picks its own starts: the task file's start is not needed there
+    if (args.mode != "global") init = StartConfiguration(spec, *model_ptr);
   } catch (const pcc::InputError& e) {
     throw pcc::InputError(args.task + ": " + e.what());
   }

@@ -98,3 +98,15 @@ def test_kinematic_task_plans_without_compliance_columns(tmp_path):
     assert r["status"] == "completed"
     assert r["cost"] <= r["initial_cost_range"][0] + 1e-9  # deformation never makes the best seed worse
     assert max(float(x["task_error"]) for x in csv.DictReader(open(c))) < 1e-6
+
+
+@pytest.mark.parametrize("mode", ["roadmap", "global"])
+def test_infeasible_task_says_why(tmp_path, mode):
+    s = tmp_path / "s.json"
+    task = TASKS.parent / "tests" / "infeasible" / "crank_unrealizable.yaml"
+    rc, _, err = run_plan(mode, task, "--summary", s)
+    assert rc == 1, err
+    r = json.loads(s.read_text())
+    assert r["status"] == "infeasible"
+    assert "no route" in r["reason"]
+    assert r["routes"] == 0

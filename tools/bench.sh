@@ -38,14 +38,15 @@ done
 
 # global planning on the crank task (sec. 4.6), periodic boundary conditions
 global_runs=""
-for run in "roadmap:2" "roadmap:10" "global:2" "multistart:2" "multistart:10"; do
+for run in "roadmap:crank_3r_gamma2" "roadmap:crank_3r_gamma10" "global:crank_3r_gamma2" "multistart:crank_3r_gamma2" \
+           "multistart:crank_3r_gamma10" "roadmap:rik_3r_12crossings"; do
   mode=${run%%:*}
   g=${run#*:}
-  "$BIN/pcc-plan" "$mode" "$ROOT/tasks/crank_3r_gamma$g.yaml" --summary "$OUT/$mode$g.json" >/dev/null 2>&1 || true
-  global_runs="$global_runs\"${mode}_gamma$g\": $(python3 -c "
+  "$BIN/pcc-plan" "$mode" "$ROOT/tasks/$g.yaml" --summary "$OUT/$mode$g.json" >/dev/null 2>&1 || true
+  global_runs="$global_runs\"${mode}_$g\": $(python3 -c "
 import json, sys
 s = json.load(open(sys.argv[1]))
-print(json.dumps({k: s.get(k) for k in ('wall_time_s', 'cost', 'routes', 'cyclic_routes', 'status')}))" "$OUT/$mode$g.json"), "
+print(json.dumps({k: s.get(k) for k in ('wall_time_s', 'cost', 'routes', 'cyclic_routes', 'homotopy_classes', 'status')}))" "$OUT/$mode$g.json"), "
 done
 
 python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" "{${global_runs%, }}" <<'PY'
@@ -62,11 +63,13 @@ for s in r["sns_step"]:
 print("chapter-2 plans, wall time (best of 3):")
 for k, v in r["plan_wall_time_s_best_of_3"].items():
     print(f"  {k:32s} {v:.3f} s")
-print("crank task (sec. 4.6), periodic:")
+print("global planning (crank: sec. 4.6, periodic; rik_3r_12crossings: sec. 3.7.3):")
 for k, v in r["crank"].items():
     extra = f", cost {v['cost']:.4f}" if v.get("cost") else ""
     if v.get("routes") is not None:
         extra += f", {v['routes']} routes ({v['cyclic_routes']} cyclic)"
-    print(f"  {k:22s} {v['status']}, {v['wall_time_s']:.1f} s{extra}")
+    elif v.get("homotopy_classes") is not None:
+        extra += f", {v['homotopy_classes']} homotopy classes"
+    print(f"  {k:34s} {v['status']}, {v['wall_time_s']:.3f} s{extra}")
 print(f"report: {out}")
 PY
