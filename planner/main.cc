@@ -50,7 +50,9 @@ options:
   --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...
   --csv FILE.csv        one row per sample: t, q_p.., q_c.., phi_p.., phi_c.., x.., extras
   --out PLAN.lcm        the plan resampled at the runtime rate, an LCM log (completed paths only)
-  --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J)
+  --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J);
+                        roadmap / global / multistart on 3R-VSA tasks: the solution surface
+                        with bifurcations and the locally optimal paths
   --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
   --elbow up|down       override initial.elbow (3R arms)
   --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
@@ -181,6 +183,66 @@ pcc::InitialResult StartConfiguration(const pcc::TaskSpec& spec, const pcc::Mode
   throw pcc::InputError("initial: missing (give elbow/psi for a 3R arm, or q0)");
 }
 
+using PsiPath = std::vector<std::pair<double, double>>;
+
+// (t, psi) of a 3R path, psi = q_p1 + q_p2 + q_p3 wrapped to (-pi, pi].
+PsiPath PsiOf(const pcc::PathResult& p) {
+  PsiPath out;
+  for (const auto& smp : p.samples) out.emplace_back(smp.t, std::remainder(smp.q(0) + smp.q(1) + smp.q(2), 2.0 * M_PI));
+  return out;
+}
+
+bool SurfaceTask(const pcc::TaskSpec& spec) { return spec.arm.n_joints == 3 && spec.m_p == 2 && !spec.kinematic_only; }
+
+// The RIKC solution surface with the roadmap and the given paths, drawn by tools/plot_surface.py.
+void WriteSurface(const pcc::Model& model, const pcc::TaskSpec& spec, const pcc::Roadmap& rm, const nlohmann::json& base,
+                  const std::vector<PsiPath>& paths, const std::string& task_file, const std::string& out) {
+  nlohmann::json surf = base;
+  surf["task"] = {{"name", spec.name}};
+  surf["elbow"] = spec.initial.elbow_up ? "up" : "down";
+  surf["routes"] = rm.routes;
+  surf["cyclic_routes"] = rm.cyclic_routes;
+  surf["coregular_values"] = nlohmann::json::array();
+  for (const auto& c : rm.coregular) surf["coregular_values"].push_back({{"t", c.t}, {"psi", c.psi}, {"feasible", c.feasible}});
+  surf["paths"] = paths;
+    surf["arm"] = {{"link_length", {spec.arm.link_length[0], spec.arm.link_length[1], spec.arm.link_length[2]}}};
+    surf["slices_data"] = nlohmann::json::array();
+    for (const auto& [t, ivs] : rm.surface) surf["slices_data"].push_back({{"t", t}, {"intervals", ivs}});
+    // VSA positions on a grid over (t, psi), normalized to [0, 1]; null where infeasible
+    const pcc::Surface3R surface(model, *spec.path, spec.initial.elbow_up);
+    const int gt = 300, gp = 360;
+    nlohmann::json grid = nlohmann::json::array();
+    for (int a = 0; a < gt; ++a) {
+      const double t = static_cast<double>(a) / (gt - 1);
+      nlohmann::json row = nlohmann::json::array();
+      for (int b = 0; b < gp; ++b) {
+        const double psi = -M_PI + 2.0 * M_PI * (b + 0.5) / gp;
+        pcc::VectorXd q;
+        if (!surface.Feasible(t, psi) || !surface.Configuration(t, psi, &q)) {
+          row.push_back(nullptr);
+          continue;
+        }
+        const pcc::VectorXd phi = model.Actuator(q);
+        nlohmann::json c = nlohmann::json::array();
+        for (int i = 0; i < 3; ++i) {
+          const pcc_vsa_t& v = spec.arm.vsa[i];
+          c.push_back((phi(3 + i) - v.phi_min) / (v.phi_max - v.phi_min));
+        }
+        row.push_back(c);
+      }
+      grid.push_back(row);
+    }
+    surf["vsa_grid"] = grid;
+    surf["roadmap_edges"] = nlohmann::json::array();
+    for (const auto& e : rm.edges) surf["roadmap_edges"].push_back({{"from", e.from}, {"to", e.to}, {"centreline", e.centreline}});
+    surf["roadmap_nodes"] = nlohmann::json::array();
+    for (const auto& n : rm.nodes) surf["roadmap_nodes"].push_back({{"t", n.t}, {"psi", {n.psi_lo, n.psi_hi}}, {"kind", n.kind}});
+    pcc::OutputSet scratch;
+    const std::string data = scratch.Add(out + ".json");
+    pcc::WriteText(data, surf.dump() + "\n");
+    RunTool("plot_surface.py", {"--roadmap", data, "--task", task_file, "--out", out});
+}
+
 int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_clock::time_point t0) {
   if (spec.arm.n_joints != 3 || spec.m_p != 2) {
     throw pcc::InputError(args.task + ": roadmap: expected a 3R arm with a particle task, got " +
@@ -245,45 +307,7 @@ int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_
   pcc::OutputSet outputs;
   if (!args.summary.empty()) pcc::WriteText(outputs.Add(args.summary), j.dump(2) + "\n");
   if (!args.dot.empty()) pcc::WriteText(outputs.Add(args.dot), rm.Dot(spec.name));
-  if (!args.plot.empty()) {
-    nlohmann::json surf = j;
-    surf["arm"] = {{"link_length", {spec.arm.link_length[0], spec.arm.link_length[1], spec.arm.link_length[2]}}};
-    surf["slices_data"] = nlohmann::json::array();
-    for (const auto& [t, ivs] : rm.surface) surf["slices_data"].push_back({{"t", t}, {"intervals", ivs}});
-    // VSA positions on a grid over (t, psi), normalized to [0, 1]; null where infeasible
-    const pcc::Surface3R surface(model, *spec.path, ro.elbow_up);
-    const int gt = 300, gp = 360;
-    nlohmann::json grid = nlohmann::json::array();
-    for (int a = 0; a < gt; ++a) {
-      const double t = static_cast<double>(a) / (gt - 1);
-      nlohmann::json row = nlohmann::json::array();
-      for (int b = 0; b < gp; ++b) {
-        const double psi = -M_PI + 2.0 * M_PI * (b + 0.5) / gp;
-        pcc::VectorXd q;
-        if (!surface.Feasible(t, psi) || !surface.Configuration(t, psi, &q)) {
-          row.push_back(nullptr);
-          continue;
-        }
-        const pcc::VectorXd phi = model.Actuator(q);
-        nlohmann::json c = nlohmann::json::array();
-        for (int i = 0; i < 3; ++i) {
-          const pcc_vsa_t& v = spec.arm.vsa[i];
-          c.push_back((phi(3 + i) - v.phi_min) / (v.phi_max - v.phi_min));
-        }
-        row.push_back(c);
-      }
-      grid.push_back(row);
-    }
-    surf["vsa_grid"] = grid;
-    surf["roadmap_edges"] = nlohmann::json::array();
-    for (const auto& e : rm.edges) surf["roadmap_edges"].push_back({{"from", e.from}, {"to", e.to}, {"centreline", e.centreline}});
-    surf["roadmap_nodes"] = nlohmann::json::array();
-    for (const auto& n : rm.nodes) surf["roadmap_nodes"].push_back({{"t", n.t}, {"psi", {n.psi_lo, n.psi_hi}}, {"kind", n.kind}});
-    pcc::OutputSet scratch;
-    const std::string data = scratch.Add(args.plot + ".json");
-    pcc::WriteText(data, surf.dump() + "\n");
-    RunTool("plot_surface.py", {"--roadmap", data, "--task", args.task, "--out", outputs.Add(args.plot)});
-  }
+  if (!args.plot.empty()) WriteSurface(model, spec, rm, j, {}, args.task, outputs.Add(args.plot));
   outputs.Commit();
   std::fprintf(stderr, "pcc-plan roadmap: %llu routes (%llu cyclic), %zu nodes, %zu edges, %zu coregular values, %.2f s\n",
                static_cast<unsigned long long>(rm.routes), static_cast<unsigned long long>(rm.cyclic_routes),
@@ -322,6 +346,8 @@ int Run(const Args& args) {
   pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
   pcc::PathResult path;
   nlohmann::json extra;
+  std::vector<PsiPath> found;  // locally optimal paths, for the surface plot
+  std::unique_ptr<pcc::Roadmap> roadmap;
   if (args.mode == "global") {
     if (spec.kinematic_only) {
       throw pcc::InputError(args.task + ": global: kinematic-only tasks are planned with multistart for now");
@@ -332,7 +358,8 @@ int Run(const Args& args) {
     }
     pcc::RoadmapOptions ro;
     ro.elbow_up = spec.initial.elbow_up;
-    const pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro);
+    roadmap = std::make_unique<pcc::Roadmap>(pcc::BuildRoadmap3R(model, *spec.path, ro));
+    const pcc::Roadmap& rm = *roadmap;
     const bool tty = isatty(2);
     pcc::GlobalOptions go;
     go.max_routes = static_cast<size_t>(args.max_routes);
@@ -348,7 +375,10 @@ int Run(const Args& args) {
     extra["locally_optimal"] = nlohmann::json::array();
     extra["failed_routes"] = nlohmann::json::array();
     for (const auto& r : res) {
-      if (r.ok) extra["locally_optimal"].push_back({{"cost", r.cost}, {"seed_cost", r.seed_cost}, {"route", r.edges}});
+      if (r.ok) {
+        extra["locally_optimal"].push_back({{"cost", r.cost}, {"seed_cost", r.seed_cost}, {"route", r.edges}});
+        found.push_back(PsiOf(r.path));
+      }
       else extra["failed_routes"].push_back({{"route", r.edges}, {"reason", r.reason}});
     }
     if (res.empty()) {
@@ -389,6 +419,7 @@ int Run(const Args& args) {
                                                             : spec.boundary == pcc::Boundary::kPeriodic ? "periodic" : "fixed");
     extra["locally_optimal"] = nlohmann::json::array();
     for (const auto& o : ms.optima) {
+      if (SurfaceTask(spec)) found.push_back(PsiOf(o.path));
       extra["locally_optimal"].push_back(
           {{"cost", o.cost}, {"initial_cost", o.initial_cost}, {"start", o.start}, {"seeds", o.seeds}});
     }
@@ -435,7 +466,15 @@ int Run(const Args& args) {
   std::string csv_path, summary_path;
   if (!args.csv.empty()) pcc::WriteText(csv_path = outputs.Add(args.csv), csv_text);
   if (!args.summary.empty()) pcc::WriteText(summary_path = outputs.Add(args.summary), summary_text);
-  if (!args.plot.empty()) {
+  if (!args.plot.empty() && (args.mode == "global" || args.mode == "multistart") && SurfaceTask(spec)) {
+    // the solution surface with the roadmap and the locally optimal paths (best first)
+    if (!roadmap) {
+      pcc::RoadmapOptions ro;
+      ro.elbow_up = spec.initial.elbow_up;
+      roadmap = std::make_unique<pcc::Roadmap>(pcc::BuildRoadmap3R(model, *spec.path, ro));
+    }
+    WriteSurface(model, spec, *roadmap, summary, found, args.task, outputs.Add(args.plot));
+  } else if (!args.plot.empty()) {
     // the plot reads the CSV and summary; use temporaries when they were not requested
     pcc::OutputSet scratch;
     if (csv_path.empty()) pcc::WriteText(csv_path = scratch.Add(args.plot + ".csv"), csv_text);

@@ -57,9 +57,10 @@ def test_crank_gamma2_multistart_periodic_optimum(tmp_path):
 
 
 def test_crank_gamma2_global_over_the_roadmap(tmp_path):
-    s = tmp_path / "g.json"
-    rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--summary", s)
+    s, png = tmp_path / "g.json", tmp_path / "surface.png"
+    rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--summary", s, "--plot", png)
     assert rc == 0, err
+    assert png.read_bytes()[:4] == b"\x89PNG"
     r = json.loads(s.read_text())
     assert r["homotopy_classes"] == 5
     # one seed per cyclic class; the best class holds the thesis's optimum 7.90

@@ -52,6 +52,17 @@ def main():
         psi = 0.5 * (n["psi"][0] + n["psi"][1])
         psi = (psi + math.pi) % (2 * math.pi) - math.pi
         ax.plot(n["t"], psi, m, mfc=col, mec="k", ms=6)
+    for i, path in enumerate(r.get("paths", [])):
+        if len(path) < 2:
+            continue
+        t, p = (np.array(v) for v in zip(*path))
+        breaks = np.nonzero(np.abs(np.diff(p)) > math.pi)[0] + 1  # draw across the psi seam in pieces
+        label = "best path" if i == 0 else ("other local optima" if i == 1 else None)
+        for k, (a, b) in enumerate(zip(np.r_[0, breaks], np.r_[breaks, len(t)])):
+            ax.plot(t[a:b], p[a:b], "-", color="red" if i == 0 else "0.25", lw=2.5 if i == 0 else 1.2,
+                    label=label if k == 0 else None, zorder=5 if i == 0 else 4)
+    if r.get("paths"):
+        ax.legend(loc="upper right", fontsize=8)
     for c in r.get("coregular_values", []):
         ax.plot(c["t"], c["psi"], "x", color="red" if c["feasible"] else "0.6", ms=10, mew=2)
     name = r["task"]["name"]
