@@ -7,7 +7,7 @@ target_link_libraries(pcc_planner PUBLIC pcc_core pcc_lcm_types Eigen3::Eigen ya
   PkgConfig::LCM)
 target_compile_options(pcc_planner PRIVATE ${PCC_WARNINGS})
 
-add_executable(pcc-plan main.cc)
+add_executable(pcc-plan main.cc cli_args.cc cli_output.cc)
 target_link_libraries(pcc-plan PRIVATE pcc_planner)
 target_compile_options(pcc-plan PRIVATE ${PCC_WARNINGS})
 target_compile_definitions(pcc-plan PRIVATE PCC_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")

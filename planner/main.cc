@@ -1,27 +1,24 @@
 // pcc-plan: offline planner CLI. Exit codes: 0 done, 1 planning did not complete, 2 bad input.
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "cli_args.h"
+#include "cli_output.h"
 #include "errors.h"
+#include "global_3r.h"
 #include "initial_config.h"
 #include "instantaneous.h"
 #include "multistart.h"
 #include "output_files.h"
 #include "plan_export.h"
-#include "global_3r.h"
 #include "report.h"
 #include "roadmap_3r.h"
 #include "roadmap_rik3r.h"
@@ -29,146 +26,12 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: pcc-plan MODE TASK.yaml [options]
-
-Plans a joint manipulation path (joint angles and compliances) that realizes the task path of
-TASK.yaml (position and compliance over normalized time t in [0, 1]); schema: docs/task_format.md.
-
-modes:
-  init            admissible initial configuration q0 with f(q0) = x(0): analytic for 3R
-                  particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
-  instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
-                  with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
-  global          3R-VSA particle tasks: one seed per roadmap route (homotopy class, cyclic ones
-                  for periodic boundary conditions) deformed into its local optimum; best of all
-  roadmap         bifurcation-branch roadmap of a 3R-VSA particle task (open self-motion
-                  manifolds): coregular values, nodes, edges, routes = homotopy classes
-  multistart      instantaneous paths from equally spaced start configurations, each deformed
-                  into a locally optimal path (one degree of redundancy); the best is the result
-
-options:
-  --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...
-  --csv FILE.csv        one row per sample: t, q_p.., q_c.., phi_p.., phi_c.., x.., extras
-  --out PLAN.lcm        the plan resampled at the runtime rate, an LCM log (completed paths only)
-  --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J);
-                        roadmap / global / multistart on 3R-VSA tasks: the solution surface
-                        with bifurcations and the locally optimal paths
-  --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
-  --elbow up|down       override initial.elbow (3R arms)
-  --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
-  --max-routes N        global: deform at most N routes (default 2000)
-  --starts N            multistart: number of start configurations (default 24)
-  --boundary B          override the task's boundary condition: free, fixed or periodic
-  -h, --help            this text
-
-task file (full schema: docs/task_format.md):
-  arm:        links [{length, weight, com}], gravity [dx, dy] | off, joint_limits {min, max},
-              vsa {profile: exponential|linear, phi: [min, max], compliance: [min, max]}
-  task:       coordinates particle|general, path {kind: linear|block|crank|spline, ...}
-  criterion:  actuator | joint | {diagonal: [...]}
-  initial:    {elbow: up|down, psi: RAD} or {q0: [...], units: deg|rad, hold: [k, ...]}
-  execution:  {duration_s, rate_hz}        integrator: {step_tol, task_tol, cond_max, dt_max, dt_min}
-  Numbers may be pi expressions (pi/2, -3*pi/4).
-
-Outputs appear whole or not at all. Exit status: 0 completed, 1 the path terminated before
-t = 1 (outputs still written, except --out), 2 bad input or usage (one line on stderr).
-)";
-
-struct Args {
-  std::string mode, task, summary, csv, out, plot, dot;
-  std::optional<double> psi;
-  std::optional<std::string> elbow;
-  int starts = 24;
-  int max_routes = 2000;
-  std::optional<std::string> boundary;
-};
-
-Args ParseArgs(int argc, char** argv) {
-  Args a;
-  std::vector<std::string> pos;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) throw pcc::InputError(std::string(name) + " needs a value");
-      return argv[++i];
-    };
-    if (s == "-h" || s == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (s == "--summary") a.summary = value("--summary");
-    else if (s == "--csv") a.csv = value("--csv");
-    else if (s == "--out") a.out = value("--out");
-    else if (s == "--plot") a.plot = value("--plot");
-    else if (s == "--dot") a.dot = value("--dot");
-    else if (s == "--psi") {
-      const std::string v = value("--psi");
-      double psi;
-      if (!pcc::ParseNumber(v, &psi)) throw pcc::InputError("--psi: expected a number or k*pi/d, got '" + v + "'");
-      a.psi = psi;
-    } else if (s == "--elbow") {
-      a.elbow = value("--elbow");
-      if (*a.elbow != "up" && *a.elbow != "down") throw pcc::InputError("--elbow: expected up or down, got '" + *a.elbow + "'");
-    } else if (s == "--starts") {
-      const std::string v = value("--starts");
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || n < 1 || n > 100000) {
-        throw pcc::InputError("--starts: expected an integer in 1..100000, got '" + v + "'");
-      }
-      a.starts = static_cast<int>(n);
-    } else if (s == "--max-routes") {
-      const std::string v = value("--max-routes");
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || n < 1 || n > 10000000) {
-        throw pcc::InputError("--max-routes: expected an integer in 1..10000000, got '" + v + "'");
-      }
-      a.max_routes = static_cast<int>(n);
-    } else if (s == "--boundary") {
-      a.boundary = value("--boundary");
-      if (*a.boundary != "free" && *a.boundary != "fixed" && *a.boundary != "periodic") {
-        throw pcc::InputError("--boundary: expected free, fixed or periodic, got '" + *a.boundary + "'");
-      }
-    } else if (!s.empty() && s[0] == '-') throw pcc::InputError("unknown option '" + s + "' (see --help)");
-    else pos.push_back(s);
-  }
-  if (pos.size() != 2) throw pcc::InputError("expected MODE and TASK.yaml (see --help)");
-  a.mode = pos[0];
-  a.task = pos[1];
-  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart" && a.mode != "roadmap" &&
-      a.mode != "global") {
-    throw pcc::InputError("unknown mode '" + a.mode +
-                          "' (expected init, instantaneous, roadmap, global or multistart; see --help)");
-  }
-  if (!a.dot.empty() && a.mode != "roadmap") throw pcc::InputError("--dot goes with the roadmap mode");
-  return a;
-}
-
-std::string ToolsDir() {
-  if (const char* env = std::getenv("PCC_TOOLS_DIR")) return env;
-  return PCC_TOOLS_DIR;
-}
-
-// Runs python3 tools/SCRIPT ARGS...; throws InputError on failure.
-void RunTool(const std::string& name, const std::vector<std::string>& args) {
-  const std::string script = ToolsDir() + "/" + name;
-  std::vector<std::string> argv_s = {"python3", script};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw pcc::InputError("plot: fork failed");
-  if (pid == 0) {
-    execvp("python3", argv.data());
-    std::perror("python3");
-    _exit(127);
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw pcc::InputError("plot: " + script + " failed");
-}
+using pcc::Args;
+using pcc::PsiOf;
+using pcc::PsiPath;
+using pcc::RunTool;
+using pcc::SurfaceTask;
+using pcc::WriteSurface;
 
 pcc::InitialResult StartConfiguration(const pcc::TaskSpec& spec, const pcc::Model& model) {
   const pcc::VectorXd x0 = spec.path->X(0.0);
@@ -181,66 +44,6 @@ pcc::InitialResult StartConfiguration(const pcc::TaskSpec& spec, const pcc::Mode
       break;
   }
   throw pcc::InputError("initial: missing (give elbow/psi for a 3R arm, or q0)");
-}
-
-using PsiPath = std::vector<std::pair<double, double>>;
-
-// (t, psi) of a 3R path, psi = q_p1 + q_p2 + q_p3 wrapped to (-pi, pi].
-PsiPath PsiOf(const pcc::PathResult& p) {
-  PsiPath out;
-  for (const auto& smp : p.samples) out.emplace_back(smp.t, std::remainder(smp.q(0) + smp.q(1) + smp.q(2), 2.0 * M_PI));
-  return out;
-}
-
-bool SurfaceTask(const pcc::TaskSpec& spec) { return spec.arm.n_joints == 3 && spec.m_p == 2 && !spec.kinematic_only; }
-
-// The RIKC solution surface with the roadmap and the given paths, drawn by tools/plot_surface.py.
-void WriteSurface(const pcc::Model& model, const pcc::TaskSpec& spec, const pcc::Roadmap& rm, const nlohmann::json& base,
-                  const std::vector<PsiPath>& paths, const std::string& task_file, const std::string& out) {
-  nlohmann::json surf = base;
-  surf["task"] = {{"name", spec.name}};
-  surf["elbow"] = spec.initial.elbow_up ? "up" : "down";
-  surf["routes"] = rm.routes;
-  surf["cyclic_routes"] = rm.cyclic_routes;
-  surf["coregular_values"] = nlohmann::json::array();
-  for (const auto& c : rm.coregular) surf["coregular_values"].push_back({{"t", c.t}, {"psi", c.psi}, {"feasible", c.feasible}});
-  surf["paths"] = paths;
-    surf["arm"] = {{"link_length", {spec.arm.link_length[0], spec.arm.link_length[1], spec.arm.link_length[2]}}};
-    surf["slices_data"] = nlohmann::json::array();
-    for (const auto& [t, ivs] : rm.surface) surf["slices_data"].push_back({{"t", t}, {"intervals", ivs}});
-    // VSA positions on a grid over (t, psi), normalized to [0, 1]; null where infeasible
-    const pcc::Surface3R surface(model, *spec.path, spec.initial.elbow_up);
-    const int gt = 300, gp = 360;
-    nlohmann::json grid = nlohmann::json::array();
-    for (int a = 0; a < gt; ++a) {
-      const double t = static_cast<double>(a) / (gt - 1);
-      nlohmann::json row = nlohmann::json::array();
-      for (int b = 0; b < gp; ++b) {
-        const double psi = -M_PI + 2.0 * M_PI * (b + 0.5) / gp;
-        pcc::VectorXd q;
-        if (!surface.Feasible(t, psi) || !surface.Configuration(t, psi, &q)) {
-          row.push_back(nullptr);
-          continue;
-        }
-        const pcc::VectorXd phi = model.Actuator(q);
-        nlohmann::json c = nlohmann::json::array();
-        for (int i = 0; i < 3; ++i) {
-          const pcc_vsa_t& v = spec.arm.vsa[i];
-          c.push_back((phi(3 + i) - v.phi_min) / (v.phi_max - v.phi_min));
-        }
-        row.push_back(c);
-      }
-      grid.push_back(row);
-    }
-    surf["vsa_grid"] = grid;
-    surf["roadmap_edges"] = nlohmann::json::array();
-    for (const auto& e : rm.edges) surf["roadmap_edges"].push_back({{"from", e.from}, {"to", e.to}, {"centreline", e.centreline}});
-    surf["roadmap_nodes"] = nlohmann::json::array();
-    for (const auto& n : rm.nodes) surf["roadmap_nodes"].push_back({{"t", n.t}, {"psi", {n.psi_lo, n.psi_hi}}, {"kind", n.kind}});
-    pcc::OutputSet scratch;
-    const std::string data = scratch.Add(out + ".json");
-    pcc::WriteText(data, surf.dump() + "\n");
-    RunTool("plot_surface.py", {"--roadmap", data, "--task", task_file, "--out", out});
 }
 
 int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, std::chrono::steady_clock::time_point t0) {
@@ -494,7 +297,7 @@ int Run(const Args& args) {
 
 int main(int argc, char** argv) {
   try {
-    return Run(ParseArgs(argc, argv));
+    return Run(pcc::ParseArgs(argc, argv));
   } catch (const pcc::InputError& e) {
     std::string msg = e.what();
     for (char& ch : msg) {

@@ -1,0 +1,118 @@
+#include "cli_args.h"
+
+#include <cstdlib>
+#include <iostream>
+#include <vector>
+
+#include "errors.h"
+#include "task_file.h"
+
+namespace pcc {
+
+const char* const kUsage = R"(usage: pcc-plan MODE TASK.yaml [options]
+
+Plans a joint manipulation path (joint angles and compliances) that realizes the task path of
+TASK.yaml (position and compliance over normalized time t in [0, 1]); schema: docs/task_format.md.
+
+modes:
+  init            admissible initial configuration q0 with f(q0) = x(0): analytic for 3R
+                  particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
+  instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
+                  with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
+  global          3R-VSA particle tasks: one seed per roadmap route (homotopy class, cyclic ones
+                  for periodic boundary conditions) deformed into its local optimum; best of all
+  roadmap         bifurcation-branch roadmap of a 3R-VSA particle task (open self-motion
+                  manifolds): coregular values, nodes, edges, routes = homotopy classes
+  multistart      instantaneous paths from equally spaced start configurations, each deformed
+                  into a locally optimal path (one degree of redundancy); the best is the result
+
+options:
+  --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...
+  --csv FILE.csv        one row per sample: t, q_p.., q_c.., phi_p.., phi_c.., x.., extras
+  --out PLAN.lcm        the plan resampled at the runtime rate, an LCM log (completed paths only)
+  --plot FILE.png       stroboscopic arm with compliance ellipses, actuator profiles, cond(J);
+                        roadmap / global / multistart on 3R-VSA tasks: the solution surface
+                        with bifurcations and the locally optimal paths
+  --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
+  --elbow up|down       override initial.elbow (3R arms)
+  --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
+  --max-routes N        global: deform at most N routes (default 2000)
+  --starts N            multistart: number of start configurations (default 24)
+  --boundary B          override the task's boundary condition: free, fixed or periodic
+  -h, --help            this text
+
+task file (full schema: docs/task_format.md):
+  arm:        links [{length, weight, com}], gravity [dx, dy] | off, joint_limits {min, max},
+              vsa {profile: exponential|linear, phi: [min, max], compliance: [min, max]}
+  task:       coordinates particle|general, path {kind: linear|block|crank|spline, ...}
+  criterion:  actuator | joint | {diagonal: [...]}
+  initial:    {elbow: up|down, psi: RAD} or {q0: [...], units: deg|rad, hold: [k, ...]}
+  execution:  {duration_s, rate_hz}        integrator: {step_tol, task_tol, cond_max, dt_max, dt_min}
+  Numbers may be pi expressions (pi/2, -3*pi/4).
+
+Outputs appear whole or not at all. Exit status: 0 completed, 1 the path terminated before
+t = 1 (outputs still written, except --out), 2 bad input or usage (one line on stderr).
+)";
+
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* name) -> std::string {
+      if (i + 1 >= argc) throw InputError(std::string(name) + " needs a value");
+      return argv[++i];
+    };
+    if (s == "-h" || s == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (s == "--summary") a.summary = value("--summary");
+    else if (s == "--csv") a.csv = value("--csv");
+    else if (s == "--out") a.out = value("--out");
+    else if (s == "--plot") a.plot = value("--plot");
+    else if (s == "--dot") a.dot = value("--dot");
+    else if (s == "--psi") {
+      const std::string v = value("--psi");
+      double psi;
+      if (!ParseNumber(v, &psi)) throw InputError("--psi: expected a number or k*pi/d, got '" + v + "'");
+      a.psi = psi;
+    } else if (s == "--elbow") {
+      a.elbow = value("--elbow");
+      if (*a.elbow != "up" && *a.elbow != "down") throw InputError("--elbow: expected up or down, got '" + *a.elbow + "'");
+    } else if (s == "--starts") {
+      const std::string v = value("--starts");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > 100000) {
+        throw InputError("--starts: expected an integer in 1..100000, got '" + v + "'");
+      }
+      a.starts = static_cast<int>(n);
+    } else if (s == "--max-routes") {
+      const std::string v = value("--max-routes");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > 10000000) {
+        throw InputError("--max-routes: expected an integer in 1..10000000, got '" + v + "'");
+      }
+      a.max_routes = static_cast<int>(n);
+    } else if (s == "--boundary") {
+      a.boundary = value("--boundary");
+      if (*a.boundary != "free" && *a.boundary != "fixed" && *a.boundary != "periodic") {
+        throw InputError("--boundary: expected free, fixed or periodic, got '" + *a.boundary + "'");
+      }
+    } else if (!s.empty() && s[0] == '-') throw InputError("unknown option '" + s + "' (see --help)");
+    else pos.push_back(s);
+  }
+  if (pos.size() != 2) throw InputError("expected MODE and TASK.yaml (see --help)");
+  a.mode = pos[0];
+  a.task = pos[1];
+  if (a.mode != "init" && a.mode != "instantaneous" && a.mode != "multistart" && a.mode != "roadmap" &&
+      a.mode != "global") {
+    throw InputError("unknown mode '" + a.mode +
+                          "' (expected init, instantaneous, roadmap, global or multistart; see --help)");
+  }
+  if (!a.dot.empty() && a.mode != "roadmap") throw InputError("--dot goes with the roadmap mode");
+  return a;
+}
+
+}  // namespace pcc

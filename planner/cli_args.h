@@ -1,0 +1,23 @@
+// Command line of pcc-plan: options, usage text, parsing (errors throw InputError).
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace pcc {
+
+struct Args {
+  std::string mode, task, summary, csv, out, plot, dot;
+  std::optional<double> psi;
+  std::optional<std::string> elbow;
+  int starts = 24;
+  int max_routes = 2000;
+  std::optional<std::string> boundary;
+};
+
+extern const char* const kUsage;
+
+// Parses argv; prints the usage and exits 0 on --help.
+Args ParseArgs(int argc, char** argv);
+
+}  // namespace pcc
