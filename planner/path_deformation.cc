@@ -240,13 +240,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
         continue;
       }
       if (pin_of[j] >= 0) {  // a fixed configuration
-        const VectorXd& q = opt.pinned[pin_of[j]].second;
-        sm[j].psi = {0.0, 1e-9};
-        sm[j].q = {q, q};
-        MatrixXd y(2, n);
-        y.row(0) = q.transpose();
-        y.row(1) = q.transpose();
-        sm[j].spline = CubicSpline(sm[j].psi, y);
+        sm[j] = PointSelfMotion(opt.pinned[pin_of[j]].second);
         fixed_nodes[j] = 1;
         continue;
       }
@@ -275,15 +269,7 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
         r.reason = "no self-motion could be traced near t = " + std::to_string(t[j]);
         break;
       }
-      if (fixed_end && sm[j].psi.size() < 2) {
-        // a single configuration: give the spline two identical knots' worth of range
-        sm[j].psi = {0.0, 1e-9};
-        sm[j].q = {q, q};
-        MatrixXd y(2, n);
-        y.row(0) = q.transpose();
-        y.row(1) = q.transpose();
-        sm[j].spline = CubicSpline(sm[j].psi, y);
-      }
+      if (fixed_end && sm[j].psi.size() < 2) sm[j] = PointSelfMotion(q);
     }
     if (!traced) return r;
     VectorXd wind = VectorXd::Zero(n);

@@ -49,6 +49,17 @@ bool ProjectOntoTask(const Model& model, const MatrixXd& W, const VectorXd& x, d
   return model.TaskError(*q, x).norm() < tol;
 }
 
+SelfMotionPath PointSelfMotion(const VectorXd& q) {
+  SelfMotionPath p;
+  p.psi = {0.0, 1e-9};  // the spline needs two knots
+  p.q = {q, q};
+  MatrixXd y(2, q.size());
+  y.row(0) = q.transpose();
+  y.row(1) = q.transpose();
+  p.spline = CubicSpline(p.psi, y);
+  return p;
+}
+
 bool SelfMotionTangent(const Model& model, const VelocitySolver& solver, const VectorXd& q, double cond_max,
                        VectorXd* tangent, MatrixXd* W_out) {
   const int n = model.n(), m = model.m();

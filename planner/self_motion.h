@@ -35,6 +35,9 @@ struct SelfMotionPath {
   VectorXd Tangent(double s) const { return spline.Derivative(s); }
 };
 
+// A degenerate self-motion holding only q (for nodes that must not move).
+SelfMotionPath PointSelfMotion(const VectorXd& q);
+
 // Unit tangent of the self-motion at q in the weighted norm, oriented so that det([J; t^T]) > 0.
 // Returns false at a singularity (cond > cond_max) or where W is undefined.
 bool SelfMotionTangent(const Model& model, const VelocitySolver& solver, const VectorXd& q,
