@@ -223,10 +223,21 @@ std::vector<Interval> Slice(const Surface3R& s, double t, int cells) {
   return out;
 }
 
-// Does the segment from the singular point to the middle of `iv` at time t stay feasible?
+// Does the segment from the singular point to the part of `iv` nearest to it, at time t, stay
+// feasible? (A region reaching the singular point contains such a segment: near the point the
+// region is a wedge.)
 bool ReachesSingularity(const Surface3R& s, const CoregularValue& c, double t, const Interval& iv) {
-  const double mid = 0.5 * (iv.lo + iv.hi);
-  const double d = WrapPi(mid - c.psi);
+  const double margin = 0.1 * (iv.hi - iv.lo);
+  double target = 0.5 * (iv.lo + iv.hi), best = 1e9;
+  for (int k = -1; k <= 1; ++k) {  // psi* (or a copy 2 pi away) clamped into the interval
+    const double p = std::clamp(c.psi + kTwoPi * k, iv.lo + margin, iv.hi - margin);
+    const double dist = std::abs(WrapPi(p - c.psi));
+    if (dist < best) {
+      best = dist;
+      target = p;
+    }
+  }
+  const double d = WrapPi(target - c.psi);
   for (int k = 1; k <= 400; ++k) {
     const double f = 1e-3 + (1.0 - 1e-3) * k / 400.0;
     if (!s.Feasible(c.t + f * (t - c.t), WrapPi(c.psi + f * d))) return false;
