@@ -54,6 +54,20 @@ Outputs appear whole or not at all. Exit status: 0 completed, 1 the path termina
 t = 1 (outputs still written, except --out), 2 bad input or usage (one line on stderr).
 )";
 
+namespace {
+
+// A whole number in 1..max for option `name`.
+int Count(const char* name, const std::string& v, long max) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (end == v.c_str() || *end != '\0' || n < 1 || n > max) {
+    throw InputError(std::string(name) + ": expected an integer in 1.." + std::to_string(max) + ", got '" + v + "'");
+  }
+  return static_cast<int>(n);
+}
+
+}  // namespace
+
 Args ParseArgs(int argc, char** argv) {
   Args a;
   std::vector<std::string> pos;
@@ -80,21 +94,9 @@ Args ParseArgs(int argc, char** argv) {
       a.elbow = value("--elbow");
       if (*a.elbow != "up" && *a.elbow != "down") throw InputError("--elbow: expected up or down, got '" + *a.elbow + "'");
     } else if (s == "--starts") {
-      const std::string v = value("--starts");
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || n < 1 || n > 100000) {
-        throw InputError("--starts: expected an integer in 1..100000, got '" + v + "'");
-      }
-      a.starts = static_cast<int>(n);
+      a.starts = Count("--starts", value("--starts"), 100000);
     } else if (s == "--max-routes") {
-      const std::string v = value("--max-routes");
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || n < 1 || n > 10000000) {
-        throw InputError("--max-routes: expected an integer in 1..10000000, got '" + v + "'");
-      }
-      a.max_routes = static_cast<int>(n);
+      a.max_routes = Count("--max-routes", value("--max-routes"), 10000000);
     } else if (s == "--boundary") {
       a.boundary = value("--boundary");
       if (*a.boundary != "free" && *a.boundary != "fixed" && *a.boundary != "periodic") {
