@@ -1,9 +1,11 @@
 """Shared fixtures of the command-line tests: where the binaries and task files are."""
+import csv
 import json
 import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -31,3 +33,12 @@ def plan(tmp_path):
         return rc, data, csv, err
 
     return _plan
+
+
+def recomputed_cost(csv_path, n):
+    """Integral of 1/2 |dphi/dt|^2 from the CSV's actuator columns (finite differences); also t."""
+    rows = list(csv.DictReader(open(csv_path)))
+    t = np.array([float(r["t"]) for r in rows])
+    phi = np.array([[float(r[f"phi_{k}{i}"]) for k in ("p", "c") for i in range(1, n + 1)] for r in rows])
+    dphi = np.diff(phi, axis=0) / np.diff(t)[:, None]
+    return float(np.sum(0.5 * np.sum(dphi ** 2, axis=1) * np.diff(t))), t

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import TASKS, run_plan
+from conftest import TASKS, recomputed_cost, run_plan
 
 
 def deg(v):
@@ -28,15 +28,6 @@ def test_block_initial_configurations_match_printed_values(plan, psi, expect_deg
     for got, want in zip(q[3:], expect_qc):
         assert abs(got - want) <= 0.5 * 10 ** (math.floor(math.log10(abs(want))) - 2) + 1e-12, (got, want)
     assert s["initial"]["task_error"] < 1e-12
-
-
-def recomputed_cost(csv_path, n):
-    """Integral of 1/2 |dphi/dt|^2 from the CSV's actuator columns (finite differences)."""
-    rows = list(csv.DictReader(open(csv_path)))
-    t = np.array([float(r["t"]) for r in rows])
-    phi = np.array([[float(r[f"phi_{k}{i}"]) for k in ("p", "c") for i in range(1, n + 1)] for r in rows])
-    dphi = np.diff(phi, axis=0) / np.diff(t)[:, None]
-    return float(np.sum(0.5 * np.sum(dphi ** 2, axis=1) * np.diff(t))), t
 
 
 @pytest.mark.parametrize("task,extra,n", [

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import TASKS, run_plan
+from conftest import TASKS, recomputed_cost, run_plan
 
 
 def test_crank_gamma2_roadmap_counts_routes(tmp_path):
@@ -50,9 +50,7 @@ def test_crank_gamma2_multistart_periodic_optimum(tmp_path):
     q1 = np.array([float(rows[-1][f"q_p{i}"]) for i in (1, 2, 3)])
     assert np.allclose(np.remainder(q1 - q0 + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-9)
     # the cost recomputed from the actuator columns equals the reported one
-    phi = np.array([[float(x[f"phi_{k}{i}"]) for k in ("p", "c") for i in (1, 2, 3)] for x in rows])
-    dphi = np.diff(phi, axis=0) / np.diff(t)[:, None]
-    cost = float(np.sum(0.5 * np.sum(dphi ** 2, axis=1) * np.diff(t)))
+    cost, _ = recomputed_cost(c, 3)
     assert cost == pytest.approx(r["cost"], rel=5e-3)
 
 
