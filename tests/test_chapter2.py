@@ -3,7 +3,6 @@ the 3R block task and the 5R tasks (sec. 2.6.1), events of the joint-norm plan (
 import csv
 import math
 
-import numpy as np
 import pytest
 
 from conftest import TASKS, recomputed_cost, run_plan
