@@ -22,9 +22,10 @@ test: all
 # The fast part of the suite (about 80 s on 2 cores): unit tests, the chapter-2 reproduction,
 # bad input and the other short command-line tests. Left out by name: the QEMU guest (vcan.*),
 # fault injection (fault.*), the fuzz build and runs (fuzz.*), every network-namespace run
-# (*netns*), the long global runs and the demo report (cli.global*, cli.demo_report*), MISRA
-# analysis and the Cortex-M4F cross build (firmware.misra, firmware_arm). `make test` runs all.
-CHECK_EXCLUDE ?= ^(vcan|fault|fuzz)\.|netns|^cli\.(global|demo_report)|^firmware(\.misra|_arm)$$
+# (*netns*), the long global and roadmap runs and the demo report (cli.global*,
+# cli.traced_roadmap, cli.demo_report*), MISRA analysis and the Cortex-M4F cross build
+# (firmware.misra, firmware_arm). `make test` runs all.
+CHECK_EXCLUDE ?= ^(vcan|fault|fuzz)\.|netns|^cli\.(global|traced_roadmap|demo_report)|^firmware(\.misra|_arm)$$
 check: all
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -E '$(CHECK_EXCLUDE)'
 

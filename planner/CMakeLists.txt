@@ -3,8 +3,8 @@
 #            types, initial configurations, the environment and link clearances (CGAL). The simulator links this layer only.
 #   local/   local planning: velocity solver, instantaneous planner, self-motion tracer,
 #            boundary edges, bi-directional planner, path deformation (NLopt).
-#   global/  global planning: multi-start, the 3R chart, roadmaps, the bifurcation-branch
-#            algorithm.
+#   global/  global planning: multi-start, the 3R chart, roadmaps (chart or traced self-motions),
+#            the bifurcation-branch algorithm.
 #   export/  plans for the runtime: time laws and the LCM plan file.
 #   cli/     pcc-plan: arguments, summaries, output files.
 add_library(pcc_model STATIC
@@ -18,7 +18,7 @@ add_library(pcc_planner STATIC
   local/bidirectional.cc local/boundary_edge.cc local/instantaneous.cc local/null_space_deformation.cc local/path_deformation.cc
   local/self_motion.cc local/velocity_solver.cc
   global/global_3r.cc global/global_rik3r.cc global/multistart.cc global/optimize.cc global/rik_chart_3r.cc
-  global/roadmap_3r.cc global/roadmap_edges_3r.cc global/roadmap_rik3r.cc global/slice_components.cc
+  global/roadmap_3r.cc global/roadmap_edges_3r.cc global/roadmap_rik3r.cc global/slice_components.cc global/traced_roadmap.cc
   export/plan_export.cc export/time_law.cc)
 target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types PkgConfig::NLOPT PkgConfig::LCM)
 target_compile_options(pcc_planner PRIVATE ${PCC_WARNINGS})

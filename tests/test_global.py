@@ -93,10 +93,6 @@ def test_bad_period_start_is_one_line(tmp_path, mode, task, value, message):
     assert not s.exists()
 
 
-def test_roadmap_rejects_other_arms():
-    rc, _, err = run_plan("roadmap", TASKS / "planar_5r_general.yaml")
-    assert rc == 2 and "expected a 3R arm" in err
-
 
 def test_crank_gamma2_multistart_periodic_optimum(tmp_path):
     s, c = tmp_path / "m.json", tmp_path / "m.csv"
@@ -238,4 +234,4 @@ def test_roadmap_nodes_from_the_boundary_edge_planner(tmp_path):
     assert r["node_source"] == "boundary_edges" and r["roadmap_status"] == "ok"
     assert (r["routes"], r["cyclic_routes"]) == (9, 5)
     rc, _, err = run_plan("roadmap", TASKS / "crank_3r_gamma2.yaml", "--nodes", "grid")
-    assert rc == 2 and "--nodes: expected sweep or boundary-edges" in err
+    assert rc == 2 and "--nodes: expected sweep, boundary-edges or traced" in err

@@ -36,12 +36,14 @@ for t in block_3r planar_5r_particle planar_5r_general planar_5r_general_jointno
   plans="$plans\"$t\": $best, "
 done
 
-# global planning on the crank task (sec. 4.6), periodic boundary conditions
+# global planning on the crank task (sec. 4.6), periodic boundary conditions; the other tasks'
+# optimizations and the roadmap from traced self-motions of the 5R general task (no chart)
 global_runs=""
 for run in "roadmap:crank_3r_gamma2" "roadmap:crank_3r_gamma10" "global:crank_3r_gamma2" "global:crank_3r_gamma10" \
            "multistart:crank_3r_gamma2" "multistart:crank_3r_gamma10" "roadmap:rik_3r_12crossings" \
            "global:rik_3r_12crossings" "optimize:planar_4r_particle_optimize" "optimize:planar_5r_general" \
-           "instantaneous:planar_4r_particle" "optimize:planar_4r_particle" "optimize:obstacle_4r"; do
+           "instantaneous:planar_4r_particle" "optimize:planar_4r_particle" "optimize:obstacle_4r" \
+           "roadmap:planar_5r_general"; do
   mode=${run%%:*}
   g=${run#*:}
   extra=""

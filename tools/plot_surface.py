@@ -3,7 +3,9 @@
 
 t across, psi up; colour from the three VSA positions (red, green, blue = phi_c1..3 scaled to
 their ranges), white where no feasible configuration exists; coregular values (singular points)
-as crosses, roadmap nodes as dots and edges along their regions.
+as crosses, roadmap nodes as dots and edges along their regions. A roadmap traced without the 3R
+chart (pcc-plan roadmap --nodes traced, any arm with one degree of redundancy) has no colour
+grid: its slices are drawn as grey bars over the coordinate range of each admissible piece.
 """
 import argparse
 import json
@@ -30,15 +32,30 @@ def main():
     import matplotlib.pyplot as plt
     import numpy as np
 
-    grid = r["vsa_grid"]
-    gt, gp = len(grid), len(grid[0])
-    img = np.ones((gp, gt, 3))
-    for a, row in enumerate(grid):
-        for b, c in enumerate(row):
-            if c is not None:
-                img[b, a] = np.clip(c, 0.0, 1.0)
     fig, ax = plt.subplots(figsize=(12, 6.5))
-    ax.imshow(img, origin="lower", extent=[0, 1, -math.pi, math.pi], aspect="auto", interpolation="nearest")
+    if "vsa_grid" in r:
+        grid = r["vsa_grid"]
+        gt, gp = len(grid), len(grid[0])
+        img = np.ones((gp, gt, 3))
+        for a, row in enumerate(grid):
+            for b, c in enumerate(row):
+                if c is not None:
+                    img[b, a] = np.clip(c, 0.0, 1.0)
+        ax.imshow(img, origin="lower", extent=[0, 1, -math.pi, math.pi], aspect="auto", interpolation="nearest")
+    else:
+        for s in r.get("slices_data", []):
+            for lo, hi in s["intervals"]:  # lo in [-pi, pi), hi may pass pi: drawn in two bars then
+                for a, b in ((lo, min(hi, math.pi)), (-math.pi, hi - 2 * math.pi)):
+                    if b > a:
+                        ax.plot([s["t"], s["t"]], [a, b], "-", color="0.75", lw=0.6, zorder=1)
+        ax.set_xlim(0, 1)
+        ends = [v for s in r.get("slices_data", []) for iv in s["intervals"] for v in iv]
+        lo, hi = (min(ends), max(ends)) if ends else (-math.pi, math.pi)
+        if hi - lo < 1.5 * math.pi and hi <= math.pi:  # the pieces' range, where it does not wrap
+            pad = 0.05 * (hi - lo) + 1e-3
+            ax.set_ylim(lo - pad, hi + pad)
+        else:
+            ax.set_ylim(-math.pi, math.pi)
     for e in r.get("roadmap_edges", []):
         cl = e["centreline"]
         if len(cl) > 1:
@@ -66,10 +83,11 @@ def main():
     for c in r.get("coregular_values", []):
         ax.plot(c["t"], c["psi"], "x", color="red" if c["feasible"] else "0.6", ms=10, mew=2)
     name = r["task"]["name"]
-    ax.set_title(f"{name}: elbow {r['elbow']}, {r['routes']} routes ({r['cyclic_routes']} cyclic), "
+    elbow = f"elbow {r['elbow']}, " if r.get("elbow") else ""
+    ax.set_title(f"{name}: {elbow}{r['routes']} routes ({r['cyclic_routes']} cyclic), "
                  f"{len(r['coregular_values'])} coregular values (x)")
     ax.set_xlabel("t")
-    ax.set_ylabel("psi (end-effector orientation), rad")
+    ax.set_ylabel(r.get("coordinate", "psi (end-effector orientation), rad"))
     fig.tight_layout()
     part = args.out + ".part"
     fig.savefig(part, dpi=100, format="png")

@@ -25,8 +25,9 @@ modes:
                   locally optimal cost culled; the best deformed class is the result.
                   Kinematic-only 3R particle tasks (closed self-motion manifolds): the same
                   algorithm over the sub-task classes of the ch. 3 roadmap
-  roadmap         bifurcation-branch roadmap of a 3R-VSA particle task (open self-motion
-                  manifolds): coregular values, nodes, edges, routes = homotopy classes
+  roadmap         bifurcation-branch roadmap of any arm with one degree of redundancy (n - m = 1):
+                  coregular values, nodes, edges, routes = homotopy classes; 3R-VSA particle
+                  tasks through the psi chart, other arms from traced self-motions
   multistart      instantaneous paths from equally spaced start configurations, each deformed
                   into a locally optimal path (one degree of redundancy); the best is the result
   optimize        any planar arm with redundancy k = n - m >= 1: starts spread over the
@@ -44,12 +45,14 @@ options:
   --psi RAD             override initial.psi (3R arms; accepts pi expressions, e.g. pi/2)
   --elbow up|down       override initial.elbow (3R arms)
   --dot FILE.dot        roadmap: the roadmap as a Graphviz digraph
-  --period-start T      roadmap, closed (periodic) 3R-VSA tasks: count the routes with the period
+  --period-start T      roadmap, closed (periodic) compliance tasks: count the routes with the period
                         cut at t = T in [0, 1) instead of t = 0, or `first-coregular`: just after
                         the first feasible coregular value (sec. 4.3); the cyclic count is the
                         same for every cut, the total is not (summary: period_start)
-  --nodes SOURCE        roadmap: joint-limit nodes from the sweep over t (default) or from the
-                        boundary-edge planner started at the S, T and C self-motions (sec. 4.4)
+  --nodes SOURCE        roadmap, 3R-VSA particle tasks: joint-limit nodes from the sweep over t of
+                        the psi chart (default), from the boundary-edge planner started at the S,
+                        T and C self-motions (sec. 4.4), or `traced`: slices of traced
+                        self-motions, no chart (the only construction for other arms)
   --max-routes N        global: consider at most N routes (3R-VSA) / deform at most N classes
                         (kinematic-only) (default 2000)
   --all-classes         global: deform every class, also those the bounds cull (for comparison)
@@ -151,8 +154,8 @@ Args ParseArgs(int argc, char** argv) {
       a.compare_starts = Count("--compare-starts", value("--compare-starts"), 100000);
     } else if (s == "--nodes") {
       a.nodes = value("--nodes");
-      if (a.nodes != "sweep" && a.nodes != "boundary-edges") {
-        throw InputError("--nodes: expected sweep or boundary-edges, got '" + a.nodes + "'");
+      if (a.nodes != "sweep" && a.nodes != "boundary-edges" && a.nodes != "traced") {
+        throw InputError("--nodes: expected sweep, boundary-edges or traced, got '" + a.nodes + "'");
       }
       a.nodes_given = true;
     } else if (s == "--period-start") {

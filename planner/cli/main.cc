@@ -25,6 +25,7 @@
 #include "local/null_space_deformation.h"
 #include "global/roadmap_3r.h"
 #include "global/roadmap_rik3r.h"
+#include "global/traced_roadmap.h"
 #include "local/instantaneous.h"
 #include "model/clearance.h"
 #include "model/errors.h"
@@ -71,6 +72,14 @@ pcc::RoadmapOptions RoadmapOptionsOf(const pcc::TaskSpec& spec) {
   return ro;
 }
 
+void RequireOneRedundancy(const Args& args, const pcc::Model& model) {
+  if (model.n() - model.m() != 1) {
+    throw pcc::InputError(args.task + ": " + ModeName(args.mode) + ": expected one degree of redundancy (n - m = 1), got n - m = " +
+                          std::to_string(model.n() - model.m()) + " (n = " + std::to_string(model.n()) + ", m = " +
+                          std::to_string(model.m()) + ")");
+  }
+}
+
 // --- roadmap ---
 
 // Kinematic-only task: the sub-task roadmap of ch. 3, reported as counts.
@@ -106,7 +115,10 @@ nlohmann::json RoadmapSummary(const pcc::TaskSpec& spec, const pcc::RoadmapOptio
   j["status"] = rm.routes > 0 ? "completed" : "infeasible";
   if (rm.routes == 0) j["reason"] = "no route through the roadmap: no feasible joint path realizes the whole task";
   j["task"] = {{"name", spec.name}, {"file", spec.file}, {"path", spec.path->Kind()}, {"m_p", spec.m_p}};
-  j["elbow"] = ro.elbow_up ? "up" : "down";
+  if (spec.arm.n_joints == 3 && spec.m_p == 2) j["elbow"] = ro.elbow_up ? "up" : "down";
+  if (rm.node_source == pcc::NodeSource::kTraced) {
+    j["coordinate"] = spec.m_p == 2 ? "end-effector orientation" : "q_p1";
+  }
   j["routes"] = rm.routes;
   j["cyclic_routes"] = rm.cyclic_routes;
   j["periodic_task"] = rm.periodic_task;
@@ -116,6 +128,11 @@ nlohmann::json RoadmapSummary(const pcc::TaskSpec& spec, const pcc::RoadmapOptio
   j["slices"] = rm.slices;
   j["coregular_values"] = nlohmann::json::array();
   for (const auto& c : rm.coregular) {
+    if (rm.node_source == pcc::NodeSource::kTraced) {  // a singular configuration, no alignment case
+      j["coregular_values"].push_back({{"t", c.t}, {"psi", c.psi}, {"q", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
+                                       {"feasible", c.feasible}});
+      continue;
+    }
     j["coregular_values"].push_back({{"t", c.t}, {"psi", c.psi}, {"alignment", c.alignment}, {"q_cc", c.q_cc},
                                      {"q_ck", c.q_ck}, {"alpha", c.alpha}, {"psi_c", {c.psi_c_min, c.psi_c_max}},
                                      {"feasible", c.feasible}});
@@ -172,19 +189,18 @@ nlohmann::json CutTable(const pcc::Roadmap& rm) {
   return out;
 }
 
-// 3R-VSA task: the bifurcation-branch roadmap with its summary, Graphviz file and surface plot.
-int RunRoadmapVsa(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, Clock::time_point t0) {
-  pcc::RoadmapOptions ro = RoadmapOptionsOf(spec);
-  ro.node_source = args.nodes == "boundary-edges" ? pcc::NodeSource::kBoundaryEdges : pcc::NodeSource::kSweep;
-  if (const double gap = (spec.path->X(1.0) - spec.path->X(0.0)).norm(); args.period_start && gap > 1e-9) {
+void RequireClosed(const Args& args, const pcc::TaskSpec& spec) {
+  if (const double gap = (spec.path->X(1.0) - spec.path->X(0.0)).norm(); gap > 1e-9) {
     std::ostringstream os;
     os << args.task << ": --period-start: expected a closed task (x(1) = x(0)), got |x(1) - x(0)| = " << gap;
     throw pcc::InputError(os.str());
   }
-  const bool tty = isatty(2);
-  pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro, [tty](int done, int total) {
-    Progress("roadmap", tty, false, "slices", done, total);
-  });
+}
+
+// The period cut, the summary, the Graphviz file and the surface plot of a roadmap.
+int FinishRoadmap(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, const pcc::RoadmapOptions& ro,
+                  pcc::Roadmap* rmp, Clock::time_point t0) {
+  pcc::Roadmap& rm = *rmp;
   const uint64_t routes_t0 = rm.routes;
   const double cut = args.period_start ? PeriodStart(args, rm) : 0.0;
   if (cut > 0.0 && !rm.RoutesCutAt(cut, &rm.routes, &rm.cyclic_routes)) {
@@ -205,17 +221,60 @@ int RunRoadmapVsa(const Args& args, const pcc::TaskSpec& spec, const pcc::Model&
   if (!args.plot.empty()) WriteSurface(model, spec, rm, j, {}, args.task, outputs.Add(args.plot));
   outputs.Commit();
   if (args.period_start) std::fprintf(stderr, "pcc-plan roadmap: period cut at t = %.6g\n", cut);
+  if (rm.status != pcc::RoadmapStatus::kOk) {
+    std::fprintf(stderr, "pcc-plan roadmap: warning: roadmap status %s, the counts are not reliable\n",
+                 pcc::RoadmapStatusName(rm.status));
+  }
   std::fprintf(stderr, "pcc-plan roadmap: %llu routes (%llu cyclic), %zu nodes, %zu edges, %zu coregular values, %.2f s\n",
                static_cast<unsigned long long>(rm.routes), static_cast<unsigned long long>(rm.cyclic_routes),
                rm.nodes.size(), rm.edges.size(), rm.coregular.size(), wall);
-  return rm.routes > 0 ? 0 : 1;
+  return rm.routes > 0 && rm.status == pcc::RoadmapStatus::kOk ? 0 : 1;
+}
+
+// 3R-VSA task: the bifurcation-branch roadmap through the chart.
+int RunRoadmapVsa(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, Clock::time_point t0) {
+  pcc::RoadmapOptions ro = RoadmapOptionsOf(spec);
+  ro.node_source = args.nodes == "boundary-edges" ? pcc::NodeSource::kBoundaryEdges : pcc::NodeSource::kSweep;
+  if (args.period_start) RequireClosed(args, spec);
+  const bool tty = isatty(2);
+  pcc::Roadmap rm = pcc::BuildRoadmap3R(model, *spec.path, ro, [tty](int done, int total) {
+    Progress("roadmap", tty, false, "slices", done, total);
+  });
+  return FinishRoadmap(args, spec, model, ro, &rm, t0);
+}
+
+// Any arm with n - m = 1: the roadmap from traced self-motions (global/traced_roadmap.h). On a
+// 3R arm the chosen elbow only, so that it matches the chart construction.
+int RunRoadmapTraced(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, Clock::time_point t0) {
+  if (args.period_start) RequireClosed(args, spec);
+  const pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
+  const pcc::TracedRoadmapOptions to = pcc::TracedOptionsForTask(spec);
+  const bool tty = isatty(2);
+  pcc::Roadmap rm = pcc::BuildTracedRoadmap(model, solver, *spec.path, to, [tty](int done, int total) {
+    Progress("roadmap", tty, false, "slices", done, total);
+  });
+  return FinishRoadmap(args, spec, model, RoadmapOptionsOf(spec), &rm, t0);
 }
 
 // roadmap: only --elbow of the overrides applies.
 int RunRoadmap(const Args& args, const pcc::TaskSpec& spec, Clock::time_point t0) {
-  Require3RParticle(args, spec);
   if (!args.csv.empty() || !args.out.empty()) throw pcc::InputError("roadmap writes --summary, --dot and --plot");
   const pcc::Model model = pcc::MakeModel(spec);
+  RequireOneRedundancy(args, model);
+  const bool chart = spec.arm.n_joints == 3 && spec.m_p == 2;
+  if (args.nodes == "traced" || !chart) {
+    if (model.kinematic_only()) {
+      throw pcc::InputError(args.task + ": roadmap: traced self-motions are for compliance tasks; kinematic-only 3R "
+                            "particle tasks get the closed-manifold roadmap of ch. 3, got " +
+                            std::to_string(spec.arm.n_joints) + " joints");
+    }
+    if (args.nodes_given && args.nodes != "traced") {
+      throw pcc::InputError(args.task + ": --nodes " + args.nodes + " needs the 3R chart (3R arm, particle task), got " +
+                            std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p) +
+                            "; other arms use --nodes traced");
+    }
+    return RunRoadmapTraced(args, spec, model, t0);
+  }
   return model.kinematic_only() ? RunRoadmapKinematic(args, spec, model, t0) : RunRoadmapVsa(args, spec, model, t0);
 }
 

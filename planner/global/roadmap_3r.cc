@@ -30,6 +30,7 @@ const char* NodeSourceName(NodeSource s) {
   switch (s) {
     case NodeSource::kSweep: return "sweep";
     case NodeSource::kBoundaryEdges: return "boundary_edges";
+    case NodeSource::kTraced: return "traced";
   }
   return "?";
 }
@@ -52,6 +53,7 @@ const char* RoadmapStatusName(RoadmapStatus s) {
     case RoadmapStatus::kOk: return "ok";
     case RoadmapStatus::kMissedNode: return "missed_node";
     case RoadmapStatus::kKindMismatch: return "kind_mismatch";
+    case RoadmapStatus::kInconsistentSlices: return "inconsistent_slices";
   }
   return "?";
 }
@@ -437,6 +439,7 @@ std::vector<int> AssembleRoadmap(const SliceGraph& g, const TaskPath& task, Road
     n.t = ts[j];
     n.psi_lo = iv.lo;
     n.psi_hi = iv.hi;
+    if (g.end_regions && (j == 0 || j == nc - 1)) n.region = v - g.base[j];
     if (j == 0) n.kind = NodeKind::kStart;
     else if (j == nc - 1) n.kind = NodeKind::kEnd;
     else if (g.singular[v]) n.kind = NodeKind::kSingularity;
@@ -485,8 +488,7 @@ std::vector<int> AssembleRoadmap(const SliceGraph& g, const TaskPath& task, Road
     }
     for (int en : rm->end_nodes) {
       rm->routes += count[en];
-      const RoadmapNode &a = rm->nodes[sn], &b = rm->nodes[en];
-      if (rm->periodic_task && Overlap({a.psi_lo, a.psi_hi}, {b.psi_lo, b.psi_hi})) rm->cyclic_routes += count[en];
+      if (rm->periodic_task && rm->SameRegion(sn, en)) rm->cyclic_routes += count[en];
     }
   }
   rm->surface.clear();
@@ -605,6 +607,12 @@ Roadmap BuildRoadmap3R(const Model& model, const TaskPath& task, const RoadmapOp
   return BuildSweepRoadmap3R(model, task, opt, progress);
 }
 
+bool Roadmap::SameRegion(int s, int e) const {
+  const RoadmapNode &a = nodes[s], &b = nodes[e];
+  if (a.region >= 0 && b.region >= 0) return a.region == b.region;
+  return Overlap({a.psi_lo, a.psi_hi}, {b.psi_lo, b.psi_hi});
+}
+
 std::vector<std::vector<int>> Roadmap::Routes(bool cyclic, size_t limit) const {
   std::vector<std::vector<int>> out_edges(nodes.size());
   for (size_t e = 0; e < edges.size(); ++e) out_edges[edges[e].from].push_back(static_cast<int>(e));
@@ -613,8 +621,7 @@ std::vector<std::vector<int>> Roadmap::Routes(bool cyclic, size_t limit) const {
   std::function<void(int, int)> walk = [&](int start, int v) {
     if (routes.size() >= limit) return;
     if (nodes[v].kind == NodeKind::kEnd) {
-      const RoadmapNode& a = nodes[start];
-      if (!cyclic || Overlap({a.psi_lo, a.psi_hi}, {nodes[v].psi_lo, nodes[v].psi_hi})) routes.push_back(stack);
+      if (!cyclic || SameRegion(start, v)) routes.push_back(stack);
       return;
     }
     for (int e : out_edges[v]) {
@@ -653,8 +660,7 @@ bool Roadmap::RoutesCutAt(double t_cut, uint64_t* routes_cut, uint64_t* cyclic_c
     std::vector<uint64_t> again(nn, 0);
     for (int en : end_nodes) {
       for (int sn : start_nodes) {
-        const RoadmapNode &a = nodes[en], &b = nodes[sn];
-        if (count[en] && Overlap({a.psi_lo, a.psi_hi}, {b.psi_lo, b.psi_hi})) again[sn] += count[en];
+        if (count[en] && SameRegion(sn, en)) again[sn] += count[en];
       }
     }
     // and from t = 0 up to the cut

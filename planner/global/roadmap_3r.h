@@ -39,12 +39,14 @@ struct CoregularValue {
   double alpha = 0.0;     // t_j = alpha t_i (4.3)
   double psi_c_min = 0.0, psi_c_max = 0.0;  // feasible compliance self-motion (4.13)
   bool feasible = false;
+  VectorXd q;  // traced construction: the singular configuration found (psi is its coordinate)
 };
 
 // Which construction made the joint-limit nodes.
 enum class NodeSource {
   kSweep,          // splits, merges, births and deaths of the regions of a sweep over t
   kBoundaryEdges,  // ends of the boundary-edge planner started from S, T and C (sec. 4.4.2)
+  kTraced,         // sweep over slices of traced self-motions, no chart (global/traced_roadmap.h)
 };
 const char* NodeSourceName(NodeSource s);
 
@@ -76,6 +78,9 @@ struct RoadmapNode {
   double t = 0.0;
   double psi_lo = 0.0, psi_hi = 0.0;  // the feasible interval at this node
   NodeKind kind = NodeKind::kStart;
+  // start and end nodes of the traced construction: the index of the region in its end slice
+  // (the same region at t = 0 and t = 1 of a closed task has the same index); -1: compare psi
+  int region = -1;
 };
 
 // Numerical outcome of a construction; the roadmap is complete only with kOk.
@@ -87,6 +92,10 @@ enum class RoadmapStatus {
   // boundary edges: the slices just before and after a node do not show the split, merge, start
   // or end the edge planner's termination case implies
   kKindMismatch,
+  // traced construction: at the smallest slice gap the pieces of neighbouring slices pair one way
+  // and back again (three or more unresolved pairs within 20 gaps): a region is traced
+  // inconsistently there, and the node and route counts are not to be trusted
+  kInconsistentSlices,
 };
 const char* RoadmapStatusName(RoadmapStatus s);
 
@@ -148,6 +157,8 @@ struct Roadmap {
   std::vector<std::pair<double, std::vector<std::pair<double, double>>>> surface;
 
   std::string Dot(const std::string& name) const;
+  // Are start node `s` and end node `e` the same region of a closed task (a cyclic route)?
+  bool SameRegion(int s, int e) const;
   // Routes of a closed task (x(0) = x(1)) with the period cut at t_cut in (0, 1) instead of at
   // t = 0 (sec. 4.3 lets a periodic task start anywhere): the regions at t_cut are the edges
   // across it; a route runs from one of them forward to t = 1, on through the region of t = 0

@@ -64,6 +64,9 @@ struct SliceGraph {
   std::vector<std::vector<int>> out, in;
   std::vector<char> singular;
   std::map<std::pair<int, int>, int> through_singularity;  // link -> index into Roadmap::coregular
+  // the end slices hold the same regions in the same order (traced construction): start and end
+  // nodes get their index as RoadmapNode::region
+  bool end_regions = false;
 
   void Index();  // base, out, in, singular sized for cols
   void Link(int a, int b);

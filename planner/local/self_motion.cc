@@ -95,6 +95,8 @@ struct Side {
   int limit = -1;
 };
 
+constexpr int kHalvings = 5;
+
 Side TraceOneSide(const Model& model, const VelocitySolver& solver, const VectorXd& x, const VectorXd& q0,
                   double sign, double max_len, const SelfMotionOptions& opt) {
   Side s;
@@ -112,49 +114,61 @@ Side TraceOneSide(const Model& model, const VelocitySolver& solver, const Vector
     }
     if (prev_dir.size() == 0) t *= sign;
     else if (t.dot(W * prev_dir) < 0.0) t = -t;
-    const double h = std::min(opt.step, max_len - psi);
-    VectorXd q1 = q + h * t;
-    // a limit crossed in this step: stop on it
-    int hit = -1;
-    double frac = 1.0;
-    for (int i = 0; i < n; ++i) {
-      const double lo = model.q_min()(i), hi = model.q_max()(i);
-      double f = 2.0;
-      if (q1(i) < lo) f = (lo - q(i)) / (q1(i) - q(i));
-      if (q1(i) > hi) f = (hi - q(i)) / (q1(i) - q(i));
-      if (f < frac) {
-        frac = f;
-        hit = i;
+    // the step is halved where the curve bends faster than it (Newton lands far shorter than h
+    // in the W-norm near small compliances) or Newton fails; a jump is what survives the halvings
+    double h = std::min(opt.step, max_len - psi), dpsi = 0.0;
+    VectorXd q1, d;
+    for (int halving = 0;; ++halving, h *= 0.5) {
+      q1 = q + h * t;
+      // A limit crossed in this step: stop on it. Judged on the corrected step where Newton
+      // converges: the tangent alone leaves a limit the curve only grazes (a compliance curving
+      // away from its minimum).
+      VectorXd q1c = q1;
+      const bool projected = ProjectOntoTask(model, W, x, opt.tol, {}, &q1c);
+      const VectorXd& q_end = projected ? q1c : q1;
+      int hit = -1;
+      double frac = 1.0;
+      for (int i = 0; i < n; ++i) {
+        const double lo = model.q_min()(i), hi = model.q_max()(i);
+        double f = 2.0;
+        if (q_end(i) < lo) f = (lo - q(i)) / (q_end(i) - q(i));
+        if (q_end(i) > hi) f = (hi - q(i)) / (q_end(i) - q(i));
+        if (f < frac) {
+          frac = f;
+          hit = i;
+        }
       }
-    }
-    if (hit >= 0) {
-      VectorXd qb = q + frac * h * t;
-      qb(hit) = std::clamp(qb(hit), model.q_min()(hit), model.q_max()(hit));
-      MatrixXd Wb;
-      if (ProjectOntoTask(model, W, x, opt.tol, {hit}, &qb) && solver.Weight(qb, &Wb)) {
-        const VectorXd d = qb - q;
-        psi += 0.5 * (std::sqrt(d.dot(W * d)) + std::sqrt(d.dot(Wb * d)));
-        s.psi.push_back(psi);
-        s.q.push_back(qb);
+      if (hit >= 0) {
+        VectorXd qb = q + frac * (q_end - q);
+        qb(hit) = std::clamp(qb(hit), model.q_min()(hit), model.q_max()(hit));
+        MatrixXd Wb;
+        if (ProjectOntoTask(model, W, x, opt.tol, {hit}, &qb) && solver.Weight(qb, &Wb)) {
+          const VectorXd d = qb - q;
+          psi += 0.5 * (std::sqrt(d.dot(W * d)) + std::sqrt(d.dot(Wb * d)));
+          s.psi.push_back(psi);
+          s.q.push_back(qb);
+        }
+        s.end = SelfMotionEnd::kLimit;
+        s.limit = hit;
+        return s;
       }
-      s.end = SelfMotionEnd::kLimit;
-      s.limit = hit;
-      return s;
-    }
-    if (!ProjectOntoTask(model, W, x, opt.tol, {}, &q1)) {
-      s.end = SelfMotionEnd::kStalled;
-      return s;
-    }
-    const VectorXd d = q1 - q;
-    // (3.6), with W averaged over both ends of the step: W varies fast near small compliances
-    MatrixXd W1;
-    if (!solver.Weight(q1, &W1)) {
-      s.end = SelfMotionEnd::kStalled;
-      return s;
-    }
-    const double dpsi = 0.5 * (std::sqrt(d.dot(W * d)) + std::sqrt(d.dot(W1 * d)));
-    if (!(dpsi > 0.25 * h) || dpsi > 4.0 * h) {   // Newton jumped away from the tangent step
-      s.end = SelfMotionEnd::kStalled;
+      if (!projected) {
+        if (halving < kHalvings) continue;
+        s.end = SelfMotionEnd::kStalled;
+        return s;
+      }
+      q1 = q1c;
+      d = q1 - q;
+      // (3.6), with W averaged over both ends of the step: W varies fast near small compliances
+      MatrixXd W1;
+      if (!solver.Weight(q1, &W1)) {
+        s.end = SelfMotionEnd::kStalled;
+        return s;
+      }
+      dpsi = 0.5 * (std::sqrt(d.dot(W * d)) + std::sqrt(d.dot(W1 * d)));
+      if (dpsi > 0.25 * h && dpsi <= 4.0 * h) break;
+      if (halving < kHalvings) continue;
+      s.end = SelfMotionEnd::kStalled;  // Newton jumped away from the tangent step
       return s;
     }
     psi += dpsi;

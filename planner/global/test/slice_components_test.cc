@@ -1,6 +1,6 @@
 // The traced pieces of a slice against the 3R chart (global/roadmap_3r_internal.h): on the crank
-// tasks at regular t, every piece is an arc between two limits, and per elbow the arcs' end
-// orientations psi are the chart's feasible psi-intervals.
+// and block tasks at regular t, every piece is an arc between two limits, and per elbow the arcs'
+// end orientations psi are the chart's feasible psi-intervals.
 #include "global/slice_components.h"
 
 #include <gtest/gtest.h>
@@ -45,7 +45,10 @@ std::pair<double, double> ArcInterval(const SelfMotionPath& p) {
 
 TEST(SliceComponents, ArcsAreTheChartsFeasibleIntervals) {
   for (const auto& [task, times] : {std::pair{std::string("crank_3r_gamma2.yaml"), std::vector<double>{0.0, 0.1, 0.8}},
-                                    std::pair{std::string("crank_3r_gamma10.yaml"), std::vector<double>{0.0, 0.4}}}) {
+                                    std::pair{std::string("crank_3r_gamma10.yaml"), std::vector<double>{0.0, 0.4}},
+                                    // just after two regions merged: a compliance grazes its limit
+                                    // across the former gap (the tracer must not stop there)
+                                    std::pair{std::string("block_3r.yaml"), std::vector<double>{0.72664078}}}) {
     const TaskSpec spec = LoadTaskFile(PCC_SOURCE_DIR "/tasks/" + task);
     const Model model = MakeModel(spec);
     const VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
