@@ -17,7 +17,7 @@ target_compile_options(pcc_model PRIVATE ${PCC_WARNINGS})
 add_library(pcc_planner STATIC
   local/bidirectional.cc local/boundary_edge.cc local/instantaneous.cc local/null_space_deformation.cc local/path_deformation.cc
   local/self_motion.cc local/velocity_solver.cc
-  global/global_3r.cc global/global_rik3r.cc global/multistart.cc global/optimize.cc global/rik_chart_3r.cc
+  global/global_3r.cc global/global_rik3r.cc global/multistart.cc global/optimize.cc global/route_planner.cc global/global_traced.cc global/rik_chart_3r.cc
   global/roadmap_3r.cc global/roadmap_edges_3r.cc global/roadmap_rik3r.cc global/slice_components.cc global/traced_roadmap.cc
   export/plan_export.cc export/time_law.cc)
 target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types PkgConfig::NLOPT PkgConfig::LCM)

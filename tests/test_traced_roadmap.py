@@ -60,3 +60,31 @@ def test_roadmap_refuses_in_one_line(tmp_path, args, message):
     assert rc == 2, err
     assert len(err.strip().splitlines()) == 1 and message in err
     assert not s.exists()
+
+
+def test_planar_5r_general_global(tmp_path):
+    """The bb-algorithm over the traced roadmap of sec. 2.6's general task. Measured: 6 classes, the
+    best (class 3) at 2.396480 on the finest spline (129 nodes), the cost a 200-start multistart
+    reaches at best (`make bench` runs both side by side); the next class costs 3.121991."""
+    s = tmp_path / "g.json"
+    rc, _, err = run_plan("global", TASKS / "planar_5r_general.yaml", "--summary", s)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    assert r["status"] == "completed" and r["node_source"] == "traced"
+    assert (r["routes"], r["homotopy_classes"]) == (6, 6)
+    assert r["cost"] == pytest.approx(2.396480, abs=1e-5) and r["polished_nodes"] == 129
+    assert r["upper_bound"] >= r["cost"]
+    assert sum(c["feasible"] for c in r["coregular_values"]) == 10
+    # every class is accounted for: deformed, culled by its bound, or failed with a reason
+    assert len(r["locally_optimal"]) + len(r["culled_routes"]) + len(r["failed_routes"]) == 6
+    assert all(f["reason"] for f in r["failed_routes"])
+    assert "global: " in err and "sub-tasks" in err  # progress
+
+
+def test_global_needs_one_degree_of_redundancy(tmp_path):
+    s = tmp_path / "g.json"
+    rc, _, err = run_plan("global", TASKS / "planar_4r_particle.yaml", "--summary", s)
+    assert rc == 2, err
+    assert len(err.strip().splitlines()) == 1
+    assert "global: expected one degree of redundancy (n - m = 1), got n - m = 3" in err
+    assert not s.exists()

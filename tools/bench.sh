@@ -43,12 +43,14 @@ for run in "roadmap:crank_3r_gamma2" "roadmap:crank_3r_gamma10" "global:crank_3r
            "multistart:crank_3r_gamma2" "multistart:crank_3r_gamma10" "roadmap:rik_3r_12crossings" \
            "global:rik_3r_12crossings" "optimize:planar_4r_particle_optimize" "optimize:planar_5r_general" \
            "instantaneous:planar_4r_particle" "optimize:planar_4r_particle" "optimize:obstacle_4r" \
-           "roadmap:planar_5r_general"; do
+           "roadmap:planar_5r_general" "global:planar_5r_general"; do
   mode=${run%%:*}
   g=${run#*:}
   extra=""
   # sec. 3.7.3: the bb-algorithm against a 1,000-start multistart on the same task
   [ "$run" = "global:rik_3r_12crossings" ] && extra="--compare-starts 1000"
+  # sec. 2.6 over the traced roadmap (no chart) against a 200-start multistart
+  [ "$run" = "global:planar_5r_general" ] && extra="--compare-starts 200"
   # any degree of redundancy (docs/global_planning.md): k = 3 with 64 starts, k = 1 with 16
   [ "$run" = "optimize:planar_4r_particle_optimize" ] && extra="--starts 64"
   [ "$run" = "optimize:planar_4r_particle" ] && extra="--starts 64"
@@ -78,10 +80,20 @@ r = {"sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
      "crank": json.loads(glob)}
 # wall-time budgets of the global planner on this 2-core machine (the issue's acceptance)
 budget = {"global_crank_3r_gamma2": 60.0, "global_crank_3r_gamma10": 180.0,
-          "optimize_planar_4r_particle_optimize": 60.0, "optimize_planar_4r_particle": 60.0}
+          "optimize_planar_4r_particle_optimize": 60.0, "optimize_planar_4r_particle": 60.0,
+          "global_planar_5r_general": 120.0}
+
+
+def planner_time(v):  # the global planner's own time where a multistart ran beside it
+    return v.get("global_wall_time_s") if v.get("global_wall_time_s") is not None else v.get("wall_time_s")
+
+
 r["global_budget_s"] = budget
-r["global_within_budget"] = {k: bool(r["crank"].get(k, {}).get("wall_time_s") is not None and
-                                     r["crank"][k]["wall_time_s"] <= b) for k, b in budget.items()}
+r["global_within_budget"] = {k: bool(planner_time(r["crank"].get(k, {})) is not None and
+                                     planner_time(r["crank"][k]) <= b) for k, b in budget.items()}
+g5 = r["crank"].get("global_planar_5r_general", {})
+if g5.get("cost") is not None and g5.get("multistart", {}).get("cost") is not None:
+    r["global_planar_5r_general_not_above_multistart"] = bool(g5["cost"] <= g5["multistart"]["cost"] + 1e-9)
 open(out, "w").write(json.dumps(r, indent=2) + "\n")
 for s in r["sns_step"]:
     print(f"  {s['case']}-VSA (n = {s['n']}, m = {s['m']}): median {s['median_us']:.2f} us, "
@@ -105,7 +117,7 @@ for k, v in r["crank"].items():
     if v.get("multistart"):
         m = v["multistart"]
         extra += (f"; bb-algorithm {v['global_wall_time_s']:.1f} s, {v['deformed_classes']} classes deformed;"
-                  f" {m['starts']}-start multistart {m['cost']:.4f} in {m['wall_time_s']:.1f} s")
+                  f" {m['starts']}-start multistart {m['cost']:.6f} in {m['wall_time_s']:.1f} s")
     if k in budget:
         extra += f" (budget {budget[k]:.0f} s: {'ok' if r['global_within_budget'][k] else 'OVER'})"
     print(f"  {k:34s} {v['status']}, {v['wall_time_s']:.3f} s{extra}")

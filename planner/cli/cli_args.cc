@@ -19,10 +19,11 @@ modes:
                   particle-planar arms (elbow, psi), compliance-extended Newton from q0 otherwise
   instantaneous   integrate the instantaneously optimal joint velocity (weighted pseudoinverse
                   with SNS at the limits) from q0 to t = 1, or to a fold where it must stop
-  global          3R-VSA particle tasks, bb-algorithm over the roadmap routes (homotopy classes,
+  global          any arm with n - m = 1, bb-algorithm over the roadmap routes (homotopy classes,
                   cyclic ones for periodic boundary conditions): lower bounds from the sub-task
                   optima, classes deformed in that order, those whose bound exceeds the first
-                  locally optimal cost culled; the best deformed class is the result.
+                  locally optimal cost culled; the best deformed class is the result (3R-VSA
+                  particle tasks over the psi chart, other arms over traced self-motions).
                   Kinematic-only 3R particle tasks (closed self-motion manifolds): the same
                   algorithm over the sub-task classes of the ch. 3 roadmap
   roadmap         bifurcation-branch roadmap of any arm with one degree of redundancy (n - m = 1):
@@ -52,12 +53,13 @@ options:
   --nodes SOURCE        roadmap, 3R-VSA particle tasks: joint-limit nodes from the sweep over t of
                         the psi chart (default), from the boundary-edge planner started at the S,
                         T and C self-motions (sec. 4.4), or `traced`: slices of traced
-                        self-motions, no chart (the only construction for other arms)
+                        self-motions, no chart (the only construction for other arms);
+                        global --nodes traced: the bb-algorithm over that roadmap on a 3R-VSA task
   --max-routes N        global: consider at most N routes (3R-VSA) / deform at most N classes
                         (kinematic-only) (default 2000)
   --all-classes         global: deform every class, also those the bounds cull (for comparison)
-  --compare-starts N    global, kinematic-only tasks: also run an N-start multistart and report
-                        its best cost and time beside the global one
+  --compare-starts N    global (kinematic-only tasks, arms without the chart): also run an N-start
+                        multistart and report its best cost and time beside the global one
   --starts N            multistart, optimize: number of start configurations (default 24)
   --boundary B          override the task's boundary condition: free, fixed or periodic
   --turns N             --out: play t = 0 -> 1 N times in a row (periodic tasks; overrides
@@ -187,7 +189,9 @@ Args ParseArgs(int argc, char** argv) {
   a.task = pos[1];
   if (!a.dot.empty() && a.mode != Mode::kRoadmap) throw InputError("--dot goes with the roadmap mode");
   if (a.compare_starts > 0 && a.mode != Mode::kGlobal) throw InputError("--compare-starts goes with the global mode");
-  if (a.nodes_given && a.mode != Mode::kRoadmap) throw InputError("--nodes goes with the roadmap mode");
+  if (a.nodes_given && a.mode != Mode::kRoadmap && !(a.mode == Mode::kGlobal && a.nodes == "traced")) {
+    throw InputError("--nodes goes with the roadmap mode (and --nodes traced with global)");
+  }
   if (a.period_start && a.mode != Mode::kRoadmap) throw InputError("--period-start goes with the roadmap mode");
   if (a.all_classes && a.mode != Mode::kGlobal) throw InputError("--all-classes goes with the global mode");
   return a;

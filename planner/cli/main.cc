@@ -20,6 +20,7 @@
 #include "cli/report.h"
 #include "export/plan_export.h"
 #include "global/global_3r.h"
+#include "global/global_traced.h"
 #include "global/multistart.h"
 #include "global/optimize.h"
 #include "local/null_space_deformation.h"
@@ -59,13 +60,6 @@ void Progress(const char* mode, bool tty, bool log, const std::string& what, int
 }
 
 // roadmap and global (3R-VSA) work on the solution surface of a 3R particle task.
-void Require3RParticle(const Args& args, const pcc::TaskSpec& spec) {
-  if (spec.arm.n_joints != 3 || spec.m_p != 2) {
-    throw pcc::InputError(args.task + ": " + ModeName(args.mode) + ": expected a 3R arm with a particle task, got " +
-                          std::to_string(spec.arm.n_joints) + " joints and m_p = " + std::to_string(spec.m_p));
-  }
-}
-
 pcc::RoadmapOptions RoadmapOptionsOf(const pcc::TaskSpec& spec) {
   pcc::RoadmapOptions ro;
   ro.elbow_up = spec.initial.elbow_up;
@@ -332,9 +326,9 @@ pcc::Model TaskModel(const Args& args, const pcc::TaskSpec& spec) {
 }
 
 // The task file's start configuration; global planning picks its own starts and needs it only
-// for the multistart comparison of kinematic tasks.
+// for the multistart comparison (--compare-starts).
 pcc::InitialResult TaskStart(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model) {
-  if (args.mode == Mode::kGlobal && !(spec.kinematic_only && args.compare_starts > 0)) return {};
+  if (args.mode == Mode::kGlobal && args.compare_starts == 0) return {};
   pcc::InitialResult init;
   try {
     init = StartConfiguration(spec, model);
@@ -501,7 +495,6 @@ void TakeBestRoute(const pcc::GlobalResult& gr, pcc::InitialResult* init, Planne
 // global (3R-VSA): the bb-algorithm over the routes of the bifurcation-branch roadmap.
 void PlanGlobalVsaMode(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model,
                        pcc::InitialResult* init, Planned* p) {
-  Require3RParticle(args, spec);
   p->roadmap = std::make_unique<pcc::Roadmap>(pcc::BuildRoadmap3R(model, *spec.path, RoadmapOptionsOf(spec)));
   const bool tty = isatty(2);
   pcc::GlobalOptions go;
@@ -513,6 +506,65 @@ void PlanGlobalVsaMode(const Args& args, const pcc::TaskSpec& spec, const pcc::M
                                                  });
   NoteGlobalRoutes(spec, *p->roadmap, gr, p);
   TakeBestRoute(gr, init, p);
+}
+
+// --compare-starts N: an N-start multistart on the same task beside the global result.
+void CompareStarts(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, const pcc::VectorXd& q0,
+                   Planned* p) {
+  const Clock::time_point t0 = Clock::now();
+  const pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
+  pcc::MultistartOptions mo;
+  mo.starts = args.compare_starts;
+  mo.deform.boundary = spec.boundary;
+  const auto starts = pcc::StartConfigurations(model, solver, spec, mo.starts, q0);
+  const bool tty = isatty(2);
+  const pcc::MultistartResult ms = pcc::RunMultistart(model, spec, starts, mo, [tty](int done, int total) {
+    Progress("multistart", tty, true, "seeds", done, total);
+  });
+  nlohmann::json m = {{"starts", ms.starts}, {"completed_seeds", ms.completed}, {"optima", ms.optima.size()},
+                      {"wall_time_s", SecondsSince(t0)}};
+  if (!ms.optima.empty()) m["cost"] = ms.optima.front().cost;
+  p->extra["multistart"] = m;
+}
+
+// global, any other arm with n - m = 1: the bb-algorithm over the routes of the roadmap from
+// traced self-motions.
+void PlanGlobalTracedMode(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model,
+                          pcc::InitialResult* init, Planned* p) {
+  RequireOneRedundancy(args, model);
+  const Clock::time_point t0 = Clock::now();
+  const pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
+  const bool tty = isatty(2);
+  std::vector<pcc::TracedSlice> slices;
+  p->roadmap = std::make_unique<pcc::Roadmap>(pcc::BuildTracedRoadmap(
+      model, solver, *spec.path, pcc::TracedOptionsForTask(spec),
+      [tty](int done, int total) { Progress("global", tty, true, "roadmap slices", done, total); }, &slices));
+  const double roadmap_s = SecondsSince(t0);
+  if (p->roadmap->status != pcc::RoadmapStatus::kOk) {  // its routes are not the homotopy classes
+    p->path.status = pcc::PathStatus::kTerminated;
+    p->path.reason = std::string("the traced roadmap is not complete (") + pcc::RoadmapStatusName(p->roadmap->status) + ")";
+    p->extra["roadmap_wall_time_s"] = roadmap_s;
+    return;
+  }
+  pcc::GlobalOptions go;
+  go.max_routes = static_cast<size_t>(args.max_routes);
+  go.cull = !args.all_classes;
+  go.polish_nodes = go.deform.max_nodes;
+  const pcc::GlobalResult gr = pcc::PlanGlobalTraced(model, spec, *p->roadmap, slices, go,
+                                                     [tty](const std::string& what, int done, int total) {
+                                                       Progress("global", tty, true, what, done, total);
+                                                     });
+  NoteGlobalRoutes(spec, *p->roadmap, gr, p);
+  p->extra["node_source"] = "traced";
+  p->extra["coregular_values"] = nlohmann::json::array();
+  for (const auto& c : p->roadmap->coregular) p->extra["coregular_values"].push_back({{"t", c.t}, {"feasible", c.feasible}});
+  p->extra["roadmap_wall_time_s"] = roadmap_s;
+  p->extra["global_wall_time_s"] = SecondsSince(t0);
+  p->extra["polished_nodes"] = gr.polished ? go.polish_nodes : 0;
+  p->extra["deformed_classes"] = std::count_if(gr.routes.begin(), gr.routes.end(), [](const auto& r) { return r.ok; });
+  p->found.clear();  // no psi chart to draw them on
+  TakeBestRoute(gr, init, p);
+  if (args.compare_starts > 0) CompareStarts(args, spec, model, init->q, p);
 }
 
 // global (kinematic-only): the bb-algorithm over the sub-task classes of the ch. 3 roadmap.
@@ -532,7 +584,8 @@ Planned Plan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& mode
     case Mode::kOptimize: PlanOptimizeMode(args, spec, model, *solver, init, &p); break;
     case Mode::kGlobal:
       if (spec.kinematic_only) PlanGlobalKinematicMode(args, spec, model, init, &p);
-      else PlanGlobalVsaMode(args, spec, model, init, &p);
+      else if (SurfaceTask(spec) && args.nodes != "traced") PlanGlobalVsaMode(args, spec, model, init, &p);
+      else PlanGlobalTracedMode(args, spec, model, init, &p);
       break;
     case Mode::kRoadmap: throw std::logic_error("roadmap is planned by RunRoadmap");
   }

@@ -1,16 +1,11 @@
 #include "global/global_3r.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <limits>
 #include <functional>
-#include <map>
-#include <memory>
-#include <thread>
+#include <limits>
 #include <tuple>
 
-#include "global/parallel.h"
 #include "local/self_motion.h"
 #include "model/geometry.h"
 #include "model/initial_config.h"
@@ -307,13 +302,6 @@ bool SeedCorridor(const Surface3R& s, const VelocitySolver& solver, const Roadma
   return true;
 }
 
-std::vector<char> PromisingClasses(const std::vector<double>& lower_bounds, double upper_bound, double rel_tol) {
-  std::vector<char> keep(lower_bounds.size());
-  for (size_t i = 0; i < lower_bounds.size(); ++i) {
-    keep[i] = lower_bounds[i] <= upper_bound * (1.0 + rel_tol);
-  }
-  return keep;
-}
 
 bool InCorridor(const std::vector<PathSample>& path, const std::vector<RouteStation>& st, int first, int last,
                 double* t_out) {
@@ -337,233 +325,44 @@ bool InCorridor(const std::vector<PathSample>& path, const std::vector<RouteStat
 
 namespace {
 
-// One run of the bb-algorithm on a 3R-VSA roadmap (header's steps), one method per step.
-class RoutePlanner {
+// The corridors of the 3R chart: psi intervals of the sweep slices, seeds over psi cells.
+class ChartRouteSpace : public RouteSpace {
  public:
-  RoutePlanner(const Model& model, const TaskSpec& spec, const Roadmap& rm, const GlobalOptions& opt,
-               const std::function<void(const std::string&, int, int)>& progress)
-      : model_(model), spec_(spec), rm_(rm), opt_(opt), progress_(progress),
-        cyclic_(spec.boundary == Boundary::kPeriodic), routes_(rm.Routes(cyclic_, opt.max_routes)),
-        surface_(model, *spec.path, spec.initial.elbow_up), threads_(ThreadCount(opt.threads)) {
-    for (int w = 0; w < threads_; ++w) solvers_.emplace_back(model, spec.criterion, spec.diagonal_weights);
-    nr_ = static_cast<int>(routes_.size());
-    res_.resize(nr_);
-    corridor_.resize(nr_);
-    usable_.assign(nr_, 0);
-    route_subs_.resize(nr_);
+  ChartRouteSpace(const Model& model, const TaskSpec& spec, const Roadmap& rm)
+      : rm_(rm), surface_(model, *spec.path, spec.initial.elbow_up) {}
+  bool Corridor(const std::vector<int>& route, std::vector<RouteStation>* st, std::string* why) const override {
+    return RouteCorridor(rm_, route, st, why);
   }
-
-  GlobalResult Run() {
-    CutIntoSubTasks();
-    OptimizeSubTasks();
-    const std::vector<int> order = ByLowerBound();
-    const size_t next = FirstUpperBound(order);
-    DeformPromising(order, next);
-    std::stable_sort(res_.begin(), res_.end(), [](const RouteOptimum& a, const RouteOptimum& b) {
-      if (a.ok != b.ok) return a.ok;
-      if (a.ok) return a.cost < b.cost;
-      return a.lower_bound < b.lower_bound;
-    });
-    out_.routes = std::move(res_);
-    return std::move(out_);
+  // station times and intervals, relative to the first station's unwrapping
+  std::vector<double> SubTaskKey(const std::vector<RouteStation>& st, int first, int last) const override {
+    std::vector<double> key;
+    const double shift = kTwoPi * std::floor(st[first].lo / kTwoPi);
+    for (int b = first; b <= last; ++b) key.insert(key.end(), {st[b].t, st[b].lo - shift, st[b].hi - shift, double(st[b].coregular)});
+    return key;
+  }
+  bool Seed(const VelocitySolver& solver, const std::vector<RouteStation>& st, int first, int last, bool periodic,
+            int cells, CorridorSeed* seed, std::string* why) const override {
+    return SeedCorridor(surface_, solver, rm_, st, first, last, periodic, cells, seed, why);
+  }
+  bool Inside(const std::vector<PathSample>& path, const std::vector<RouteStation>& st, int first, int last,
+              double* t_out) const override {
+    return InCorridor(path, st, first, last, t_out);
+  }
+  bool Crossing(const VelocitySolver& solver, int k, const VectorXd& q, PinnedNode* pin) const override {
+    return CrossingNode(surface_, solver, rm_.coregular[k], q, pin);
   }
 
  private:
-  // Steps 1-2: the corridor of every route, cut into sub-tasks at the singular points it
-  // crosses; routes share sub-tasks, which are optimized once.
-  void CutIntoSubTasks() {
-    std::map<std::vector<double>, int> sub_index;
-    for (int i = 0; i < nr_; ++i) {
-      res_[i].route = i;
-      res_[i].edges = routes_[i];
-      if (!RouteCorridor(rm_, routes_[i], &corridor_[i], &res_[i].reason)) continue;
-      usable_[i] = 1;
-      const auto& st = corridor_[i];
-      int first = 0;
-      for (int a = 1; a < static_cast<int>(st.size()); ++a) {
-        if (st[a].coregular < 0 && a + 1 < static_cast<int>(st.size())) continue;
-        // the key: station times and intervals, relative to the first station's unwrapping
-        std::vector<double> key;
-        const double shift = kTwoPi * std::floor(st[first].lo / kTwoPi);
-        for (int b = first; b <= a; ++b) key.insert(key.end(), {st[b].t, st[b].lo - shift, st[b].hi - shift, double(st[b].coregular)});
-        auto it = sub_index.find(key);
-        if (it == sub_index.end()) {
-          it = sub_index.emplace(key, static_cast<int>(subs_.size())).first;
-          subs_.emplace_back(i, first, a);
-        }
-        route_subs_[i].push_back(it->second);
-        first = a;
-      }
-    }
-    out_.sub_tasks = static_cast<int>(subs_.size());
-  }
-
-  // Step 3: sub-task optima with free boundary conditions (crossed singular points move along
-  // their coregular self-motions).
-  void OptimizeSubTasks() {
-    sub_cost_.assign(subs_.size(), 0.0);
-    sub_path_.assign(subs_.size(), {});
-    std::atomic<int> done{0};
-    ParallelFor(static_cast<int>(subs_.size()), threads_, [&](int p, int w) {
-      const auto [i, first, last] = subs_[p];
-      CorridorSeed seed;
-      std::string why;
-      if (SeedCorridor(surface_, solvers_[w], rm_, corridor_[i], first, last, false, opt_.seed_cells, &seed, &why)) {
-        DeformOptions d = opt_.deform;
-        d.boundary = Boundary::kFree;
-        d.pinned = seed.pinned;
-        const DeformResult dr = DeformPath(model_, solvers_[w], *spec_.path, seed.samples, d);
-        // a sub-task that could not be optimized bounds nothing: 0 keeps the bound valid
-        double t_out;
-        if (dr.ok && InCorridor(dr.path.samples, corridor_[i], first, last, &t_out)) {
-          sub_cost_[p] = dr.path.cost;
-          sub_path_[p] = dr.path.samples;
-        }
-      }
-      if (progress_) progress_("sub-tasks", ++done, static_cast<int>(subs_.size()));
-    });
-  }
-
-  // Step 4: the lower bound of each class, the sum of its sub-task optima; the usable classes
-  // in increasing order of it.
-  std::vector<int> ByLowerBound() {
-    std::vector<int> order;
-    for (int i = 0; i < nr_; ++i) {
-      if (!usable_[i]) continue;
-      for (int p : route_subs_[i]) res_[i].lower_bound += sub_cost_[p];
-      order.push_back(i);
-    }
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return res_[a].lower_bound < res_[b].lower_bound; });
-    return order;
-  }
-
-  // Step 4, seeds: the sub-task optima of class i joined at its crossings, a second seed next to
-  // the grid one (it starts a deformation elsewhere in the class and may reach a better local
-  // optimum).
-  bool JoinedSeed(int i, int w, CorridorSeed* seed) const {
-    seed->samples.clear();
-    seed->pinned.clear();
-    for (int p : route_subs_[i]) {
-      if (sub_path_[p].empty()) return false;
-      VectorXd shift = VectorXd::Zero(model_.n());
-      if (!seed->samples.empty()) {  // the same joint-angle windings on both sides of a crossing
-        const VectorXd d = seed->samples.back().q - sub_path_[p].front().q;
-        for (int j = 0; j < model_.n_p(); ++j) shift(j) = kTwoPi * std::round(d(j) / kTwoPi);
-      }
-      for (const PathSample& smp : sub_path_[p]) {
-        if (!seed->samples.empty() && smp.t <= seed->samples.back().t) continue;
-        seed->samples.push_back(smp);
-        seed->samples.back().q += shift;
-      }
-    }
-    for (const RouteStation& r : corridor_[i]) {
-      if (r.coregular < 0) continue;
-      PinnedNode pin;
-      if (!CrossingNode(surface_, solvers_[w], rm_.coregular[r.coregular], InterpolatePath(seed->samples, r.t), &pin)) return false;
-      seed->pinned.push_back(pin);
-    }
-    return seed->samples.size() >= 2 && seed->samples.front().t == 0.0 && seed->samples.back().t == 1.0;
-  }
-
-  // Step 5: class i deformed from its grid seed and its joined seed with the task's boundary
-  // condition; the best path that stays in the class's regions is its optimum.
-  void DeformRoute(int i, int w) {
-    RouteOptimum& r = res_[i];
-    const int last = static_cast<int>(corridor_[i].size()) - 1;
-    std::vector<CorridorSeed> seeds(1);
-    if (!SeedCorridor(surface_, solvers_[w], rm_, corridor_[i], 0, last, cyclic_, opt_.seed_cells, &seeds[0], &r.reason)) {
-      return;
-    }
-    CorridorSeed joined;
-    if (route_subs_[i].size() > 1 && JoinedSeed(i, w, &joined)) seeds.push_back(joined);
-    for (const CorridorSeed& seed : seeds) {
-      DeformOptions d = opt_.deform;
-      d.boundary = spec_.boundary;
-      d.pinned = seed.pinned;  // the class crosses these singular points
-      const DeformResult dr = DeformPath(model_, solvers_[w], *spec_.path, seed.samples, d);
-      std::string reason = dr.reason;
-      double t_out;
-      bool ok = dr.ok;
-      if (ok && !InCorridor(dr.path.samples, corridor_[i], 0, last, &t_out)) {
-        ok = false;
-        reason = "the deformed path left the class's regions at t = " + std::to_string(t_out);
-      }
-      if (ok && (!r.ok || dr.path.cost < r.cost)) {
-        r.ok = true;
-        r.cost = dr.path.cost;
-        r.path = dr.path;
-        r.seed_cost = ActuatorCost(model_, seed.samples);
-      }
-      if (!r.ok) r.reason = reason;
-    }
-  }
-
-  // Step 5, first: the first class in lower-bound order that deforms gives the upper bound.
-  // Returns the position in `order` after it.
-  size_t FirstUpperBound(const std::vector<int>& order) {
-    size_t next = 0;
-    while (next < order.size() && !have_upper_) {
-      DeformRoute(order[next], 0);
-      have_upper_ = res_[order[next]].ok;
-      if (have_upper_) out_.upper_bound = res_[order[next]].cost;
-      ++next;
-    }
-    return next;
-  }
-
-  // Step 5, then: only classes whose lower bound does not exceed the upper bound are deformed
-  // (all of them without culling, or without an upper bound: then every class has been tried).
-  void DeformPromising(const std::vector<int>& order, size_t next) {
-    std::vector<double> lb;
-    for (int i : order) lb.push_back(res_[i].lower_bound);
-    const std::vector<char> keep =
-        have_upper_ ? PromisingClasses(lb, out_.upper_bound, opt_.bound_tol) : std::vector<char>(order.size(), 1);
-    out_.promising = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
-    std::vector<int> to_deform;
-    for (size_t a = 0; a < order.size(); ++a) {
-      RouteOptimum& r = res_[order[a]];
-      r.promising = keep[a];
-      if (a >= next && (keep[a] || !opt_.cull)) to_deform.push_back(order[a]);
-      r.culled = !keep[a] && opt_.cull;
-      if (r.culled) r.reason = "culled: lower bound above the upper bound";
-    }
-    for (int i = 0; i < nr_; ++i) {
-      if (!usable_[i]) res_[i].promising = false;
-    }
-    std::atomic<int> done{0};
-    ParallelFor(static_cast<int>(to_deform.size()), threads_, [&](int a, int w) {
-      DeformRoute(to_deform[a], w);
-      if (progress_) progress_("routes", ++done, static_cast<int>(to_deform.size()));
-    });
-  }
-
-  const Model& model_;
-  const TaskSpec& spec_;
   const Roadmap& rm_;
-  const GlobalOptions& opt_;
-  const std::function<void(const std::string&, int, int)>& progress_;
-  const bool cyclic_;
-  const std::vector<std::vector<int>> routes_;
   const Surface3R surface_;
-  const int threads_;
-  std::vector<VelocitySolver> solvers_;  // one per worker
-  int nr_ = 0;
-  GlobalResult out_;
-  std::vector<RouteOptimum> res_;
-  std::vector<std::vector<RouteStation>> corridor_;
-  std::vector<char> usable_;
-  std::vector<std::tuple<int, int, int>> subs_;  // route, first station, last station
-  std::vector<std::vector<int>> route_subs_;     // the sub-tasks of each route
-  std::vector<double> sub_cost_;
-  std::vector<std::vector<PathSample>> sub_path_;  // empty where not optimized
-  bool have_upper_ = false;
 };
 
 }  // namespace
 
 GlobalResult PlanGlobal3R(const Model& model, const TaskSpec& spec, const Roadmap& rm, const GlobalOptions& opt,
                           const std::function<void(const std::string&, int, int)>& progress) {
-  return RoutePlanner(model, spec, rm, opt, progress).Run();
+  const ChartRouteSpace space(model, spec, rm);
+  return PlanOverRoutes(model, spec, rm, space, opt, progress);
 }
 
 }  // namespace pcc

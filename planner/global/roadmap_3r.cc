@@ -459,8 +459,10 @@ std::vector<int> AssembleRoadmap(const SliceGraph& g, const TaskPath& task, Road
       e.from = node_of[v];
       const auto it = g.through_singularity.find({v, w});
       if (it != g.through_singularity.end()) e.coregular = it->second;
+      e.vertices = {v};
       int u = w;
       while (node_of[u] < 0) {
+        e.vertices.push_back(u);
         const int j = g.ColumnOf(u);
         const Interval& iv = cols[j][u - g.base[j]];
         if (e.centreline.empty() || ts[j] - e.centreline.back().first > 0.01) {
@@ -469,6 +471,7 @@ std::vector<int> AssembleRoadmap(const SliceGraph& g, const TaskPath& task, Road
         u = g.out[u][0];
       }
       e.to = node_of[u];
+      e.vertices.push_back(u);
       rm->edges.push_back(e);
     }
   }

@@ -137,6 +137,9 @@ struct RoadmapEdge {
   int from = 0, to = 0;
   std::vector<std::pair<double, double>> centreline;  // (t, psi) along the region
   int coregular = -1;  // index into Roadmap::coregular when the edge passes its singular point
+  // the slice-graph vertices along it, its end nodes' included (traced construction: vertex v is
+  // piece v - base[j] of slice j, base[j] the pieces of the slices before j)
+  std::vector<int> vertices;
 };
 
 struct Roadmap {

@@ -66,6 +66,55 @@ bool LocateSingularPoint(const Model& model, const TaskPath& task, double t0, co
   return false;
 }
 
+bool AdmissibleCompliances(const Model& model, const VectorXd& x, const VectorXd& q_in, ComplianceFamily* family) {
+  const int np = model.n_p(), nc = model.n() - np, mc = model.m() - model.m_p();
+  VectorXd q = q_in;
+  const MatrixXd A = model.Jacobian(q).bottomRightCorner(mc, nc);
+  Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullV);
+  const VectorXd sv = svd.singularValues();
+  int rank = 0;
+  for (int i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-8 * sv(0);
+  const MatrixXd N = svd.matrixV().rightCols(nc - rank);
+  q.tail(nc) -= A.completeOrthogonalDecomposition().solve(model.TaskError(q, x).tail(mc));
+  if (model.TaskError(q, x).tail(mc).norm() > 1e-9) return false;
+  const VectorXd lo = model.q_min().tail(nc), hi = model.q_max().tail(nc);
+  auto inside = [&](const VectorXd& c) { return (c.array() >= lo.array() - 1e-9).all() && (c.array() <= hi.array() + 1e-9).all(); };
+  VectorXd qc = q.tail(nc);
+  family->dir.resize(0);
+  family->z_lo = family->z_hi = 0.0;
+  if (N.cols() == 1) {
+    double zlo = -1e300, zhi = 1e300;
+    for (int i = 0; i < nc; ++i) {
+      const double v = N(i, 0);
+      if (std::abs(v) < 1e-12) {
+        if (qc(i) < lo(i) - 1e-9 || qc(i) > hi(i) + 1e-9) return false;
+        continue;
+      }
+      const double a = (lo(i) - qc(i)) / v, b = (hi(i) - qc(i)) / v;
+      zlo = std::max(zlo, std::min(a, b));
+      zhi = std::min(zhi, std::max(a, b));
+    }
+    if (!(zlo <= zhi)) return false;
+    family->q0 = q;
+    family->dir = VectorXd::Zero(model.n());
+    family->dir.tail(nc) = N.col(0);
+    family->z_lo = zlo;
+    family->z_hi = zhi;
+    return true;
+  }
+  for (int it = 0; it < (N.cols() == 0 ? 1 : 1000); ++it) {
+    if (inside(qc)) {
+      family->q0 = q;
+      family->q0.tail(nc) = qc;
+      return true;
+    }
+    if (N.cols() == 0) break;
+    const VectorXd c = qc.cwiseMax(lo).cwiseMin(hi);
+    qc += N * (N.transpose() * (c - qc));  // c projected onto the solutions
+  }
+  return false;
+}
+
 namespace {
 
 using roadmap_internal::Interval;
@@ -73,6 +122,7 @@ using roadmap_internal::SliceGraph;
 
 constexpr double kPinchWindow = 3e-4;  // largest eps, as RoadmapOptions::pinch_window
 constexpr double kMaxProbeMove = 4.0;   // trace steps a linking projection may move a sample
+constexpr double kNearSingular = 0.05;  // rad: probes this close to a singular configuration do not link across it
 
 // the first `count` coordinates of q inside their limits
 bool Inside(const Model& model, const VectorXd& q, int count, double tol) {
@@ -227,43 +277,9 @@ std::vector<SelfMotionComponent> SplitAtHiddenGaps(const Model& model, const Vel
   return out;
 }
 
-// Is there an admissible compliance at the joint angles of q on x? The compliance rows are
-// linear in the compliances: their solutions are qc0 + N z (N a basis of the null space of the
-// compliance block). Without a null space qc0 must be inside the limits; with one dimension the
-// limits bound z to an interval; with more, alternating projections onto the box and the solutions.
-bool AdmissibleCompliance(const Model& model, const VectorXd& x, VectorXd q) {
-  const int np = model.n_p(), nc = model.n() - np, mc = model.m() - model.m_p();
-  const MatrixXd A = model.Jacobian(q).bottomRightCorner(mc, nc);
-  Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullV);
-  const VectorXd sv = svd.singularValues();
-  int rank = 0;
-  for (int i = 0; i < sv.size(); ++i) rank += sv(i) > 1e-8 * sv(0);
-  const MatrixXd N = svd.matrixV().rightCols(nc - rank);
-  q.tail(nc) -= A.completeOrthogonalDecomposition().solve(model.TaskError(q, x).tail(mc));
-  if (model.TaskError(q, x).tail(mc).norm() > 1e-9) return false;
-  const VectorXd lo = model.q_min().tail(nc), hi = model.q_max().tail(nc);
-  VectorXd qc = q.tail(nc);
-  if (N.cols() == 0) return (qc.array() >= lo.array() - 1e-9).all() && (qc.array() <= hi.array() + 1e-9).all();
-  if (N.cols() == 1) {
-    double zlo = -1e300, zhi = 1e300;
-    for (int i = 0; i < nc; ++i) {
-      const double v = N(i, 0);
-      if (std::abs(v) < 1e-12) {
-        if (qc(i) < lo(i) - 1e-9 || qc(i) > hi(i) + 1e-9) return false;
-        continue;
-      }
-      const double a = (lo(i) - qc(i)) / v, b = (hi(i) - qc(i)) / v;
-      zlo = std::max(zlo, std::min(a, b));
-      zhi = std::min(zhi, std::max(a, b));
-    }
-    return zlo <= zhi;
-  }
-  for (int it = 0; it < 1000; ++it) {
-    const VectorXd c = qc.cwiseMax(lo).cwiseMin(hi);
-    qc += N * (N.transpose() * (c - qc));  // c projected onto the solutions
-    if ((qc.array() >= lo.array() - 1e-9).all() && (qc.array() <= hi.array() + 1e-9).all()) return true;
-  }
-  return false;
+// distance of the joint angles, wrapped
+double KinematicDistance(const Model& model, const VectorXd& a, const VectorXd& b) {
+  return WrapJointAngles(model.n_p(), (a - b).eval()).head(model.n_p()).norm();
 }
 
 class Tracer {
@@ -343,8 +359,10 @@ class Tracer {
     for (const auto& c : SliceComponents(model_, solver_, s->x, so)) AddOrFind(s, c.path.q[c.path.q.size() / 2]);
   }
 
-  // links a -> b: a probe of a projected onto b's slice lies on b (either direction)
-  std::vector<std::pair<int, int>> Links(const Slice& a, const Slice& b) const {
+  // links a -> b: a probe of a projected onto b's slice lies on b (either direction); probes
+  // within `radius` (joint angles) of `avoid` are left out
+  std::vector<std::pair<int, int>> Links(const Slice& a, const Slice& b, const VectorXd* avoid = nullptr,
+                                         double radius = 0.0) const {
     std::vector<std::pair<int, int>> out;
     auto add = [&](int i, int j) {
       if (std::find(out.begin(), out.end(), std::pair{i, j}) == out.end()) out.emplace_back(i, j);
@@ -353,6 +371,7 @@ class Tracer {
       const Slice &from = dir ? b : a, &to = dir ? a : b;
       for (size_t i = 0; i < from.pieces.size(); ++i) {
         for (const VectorXd& q0 : Probes(from.pieces[i], opt_.probes)) {
+          if (avoid && KinematicDistance(model_, q0, *avoid) < radius) continue;
           MatrixXd W;
           VectorXd q = q0;
           if (!Project(to.x, &q, &W)) continue;
@@ -389,11 +408,6 @@ bool OneToOne(const std::vector<std::pair<int, int>>& links, size_t na, size_t n
 
 double MinSingularValue(const Model& model, const VectorXd& q) {
   return Eigen::JacobiSVD<MatrixXd>(model.Jacobian(q)).singularValues()(model.m() - 1);
-}
-
-// distance of the joint angles, wrapped
-double KinematicDistance(const Model& model, const VectorXd& a, const VectorXd& b) {
-  return WrapJointAngles(model.n_p(), (a - b).eval()).head(model.n_p()).norm();
 }
 
 double PieceDistance(const Model& model, const SelfMotionComponent& c, const VectorXd& q) {
@@ -575,7 +589,8 @@ Roadmap BuildTracedRoadmap(const Model& model, const VelocitySolver& solver, con
       admissible[p] = Inside(model, q);
       continue;
     }
-    admissible[p] = AdmissibleCompliance(model, task.X(sing[p].t), q);
+    ComplianceFamily family;
+    admissible[p] = AdmissibleCompliances(model, task.X(sing[p].t), q, &family);
   }
   std::vector<char> feasible = admissible;
   std::vector<Pair> pairs(sing.size());
@@ -680,6 +695,12 @@ Roadmap BuildTracedRoadmap(const Model& model, const VelocitySolver& solver, con
   }
   g.Index();
   g.end_regions = true;
+  // Across a singular pair only probes away from the singular configuration link: near it
+  // Newton lands on the regions beyond it, which meet there, not by continuation.
+  for (size_t j = 0; j + 1 < all.size(); ++j) {
+    const int p = pinches.PairOf(all[j].t, all[j + 1].t);
+    if (p >= 0) lk[j] = tracers[0].Links(all[j], all[j + 1], &sing[pinches.coregular_index[p]].q, kNearSingular);
+  }
   for (size_t j = 0; j < lk.size(); ++j)
     for (const auto& [a, b] : lk[j]) g.Link(g.base[j] + a, g.base[j + 1] + b);
   auto reach_of = [&](double t) -> const std::vector<char>& {

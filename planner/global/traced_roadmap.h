@@ -62,6 +62,17 @@ struct SingularPoint {
 bool LocateSingularPoint(const Model& model, const TaskPath& task, double t0, const VectorXd& q0, double t_lo,
                          double t_hi, SingularPoint* sp);
 
+// The admissible configurations with the joint angles of q on x, a singular configuration's
+// coregular self-motion: the compliance rows are linear in the compliances, their solutions are
+// q0 + z dir (dir spans the null space of the compliance block) and the limits bound z to
+// [z_lo, z_hi]; dir is empty where the compliances are unique (or, with a null space of two or
+// more dimensions, q0 is one admissible point of it). False if none is admissible.
+struct ComplianceFamily {
+  VectorXd q0, dir;
+  double z_lo = 0.0, z_hi = 0.0;
+};
+bool AdmissibleCompliances(const Model& model, const VectorXd& x, const VectorXd& q, ComplianceFamily* family);
+
 // The options for a task: the node coordinate is the end-effector orientation of a position task
 // (the chart's psi) and the first joint angle where the task holds the orientation; a 3R arm on
 // a position task keeps the task's elbow (elbow up: q_p2 <= 0, as Surface3R), so that the result

@@ -1,0 +1,103 @@
+// The bb-algorithm over the routes of a roadmap (thesis sec. 3.3), apart from how the solution
+// surface is represented: every route is a homotopy class; its sub-tasks between the singular
+// points it crosses are optimized with free boundary conditions and their optimal costs summed
+// into a lower bound of the class (steps 3-4); classes are deformed in the order of their lower
+// bounds, the first locally optimal path gives an upper bound, and classes whose lower bound
+// exceeds it are not deformed (step 5). The best deformed class is the result. A RouteSpace gives
+// each route's corridor, seeds a stretch of it, tells whether a path stays in it and pins the
+// singular points it crosses: the 3R chart (global/global_3r.h) and traced self-motions
+// (global/global_traced.h).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "global/roadmap_3r.h"
+#include "local/path_deformation.h"
+#include "model/task_file.h"
+
+namespace pcc {
+
+// One station of a route's corridor: a slice of the roadmap with the route's region there, or the
+// singular point of a coregular value the route crosses (coregular >= 0). The 3R chart gives the
+// region as its feasible psi interval [lo, hi] (unwrapped so the corridor is continuous; lo = hi =
+// psi* at a singular point), the traced construction as a piece of a traced slice.
+struct RouteStation {
+  double t = 0.0;
+  double lo = 0.0, hi = 0.0;
+  int coregular = -1;
+  int slice = -1, piece = -1;  // traced construction
+};
+
+// A seed over stations [first, last] of a corridor; crossed singular points come back as pinned
+// nodes on their self-motions.
+struct CorridorSeed {
+  std::vector<PathSample> samples;
+  std::vector<PinnedNode> pinned;
+  double grid_cost = 0.0;
+};
+
+class RouteSpace {
+ public:
+  virtual ~RouteSpace() = default;
+  // The stations of a route (edge indices), from t = 0 to t = 1; false with the reason if none.
+  virtual bool Corridor(const std::vector<int>& route, std::vector<RouteStation>* stations, std::string* why) const = 0;
+  // Equal for stretches [first, last] of two corridors that are the same sub-task.
+  virtual std::vector<double> SubTaskKey(const std::vector<RouteStation>& stations, int first, int last) const = 0;
+  // A seed over stations [first, last]; `periodic`: the last station holds the state of the first.
+  virtual bool Seed(const VelocitySolver& solver, const std::vector<RouteStation>& stations, int first, int last,
+                    bool periodic, int cells, CorridorSeed* seed, std::string* why) const = 0;
+  // Does `path` stay in the corridor's regions (stations [first, last] inside its time range)?
+  // `t_out` gets the first station time where it is outside.
+  virtual bool Inside(const std::vector<PathSample>& path, const std::vector<RouteStation>& stations, int first,
+                      int last, double* t_out) const = 0;
+  // The pinned node of coregular value k for a path through configuration q there.
+  virtual bool Crossing(const VelocitySolver& solver, int k, const VectorXd& q, PinnedNode* pin) const = 0;
+};
+
+// Step 5 culling: a class can hold the optimum only if its lower bound does not exceed the upper
+// bound; `rel_tol` absorbs the discretization error of the costs (not the gap between them).
+std::vector<char> PromisingClasses(const std::vector<double>& lower_bounds, double upper_bound, double rel_tol);
+
+struct RouteOptimum {
+  int route = -1;
+  std::vector<int> edges;     // the route
+  double lower_bound = 0.0;   // sum of the sub-task optima (steps 3-4)
+  double seed_cost = 0.0;
+  double cost = 0.0;
+  bool promising = true;      // lower bound not above the upper bound
+  bool culled = false;        // not deformed for that reason
+  bool ok = false;
+  std::string reason;
+  PathResult path;
+};
+
+struct GlobalOptions {
+  size_t max_routes = 2000;
+  int threads = 0;
+  int seed_cells = 20;        // grid states per station for the seeds
+  // relative slack of the culling test: sub-task and class costs are quadratures of splines on
+  // different nodes and agree to about 1e-4, so a bound is only that sharp
+  double bound_tol = 1e-3;
+  bool cull = true;           // false: every class is deformed (the bounds are still computed)
+  // > 0: the best class's optimum is deformed once more on this many spline nodes (the finest a
+  // deformation refines to is deform.max_nodes), so that its cost compares with paths refined
+  // that far; kept only where it stays in the class and costs less
+  int polish_nodes = 0;
+  DeformOptions deform;
+};
+
+struct GlobalResult {
+  std::vector<RouteOptimum> routes;  // deformed ones first (best first), then culled or failed ones
+  bool polished = false;             // the best one's cost is that of GlobalOptions::polish_nodes nodes
+  int sub_tasks = 0;                 // distinct sub-tasks optimized for the lower bounds
+  double upper_bound = 0.0;          // cost of the first deformed class (in lower-bound order)
+  int promising = 0;
+};
+
+GlobalResult PlanOverRoutes(const Model& model, const TaskSpec& spec, const Roadmap& rm, const RouteSpace& space,
+                            const GlobalOptions& opt,
+                            const std::function<void(const std::string&, int, int)>& progress = nullptr);
+
+}  // namespace pcc
