@@ -509,8 +509,9 @@ void PlanGlobalVsaMode(const Args& args, const pcc::TaskSpec& spec, const pcc::M
 }
 
 // --compare-starts N: an N-start multistart on the same task beside the global result.
+// `class_of` (if given) names the homotopy class of each local optimum.
 void CompareStarts(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model, const pcc::VectorXd& q0,
-                   Planned* p) {
+                   const std::function<int(const std::vector<pcc::PathSample>&)>& class_of, Planned* p) {
   const Clock::time_point t0 = Clock::now();
   const pcc::VelocitySolver solver(model, spec.criterion, spec.diagonal_weights);
   pcc::MultistartOptions mo;
@@ -524,6 +525,12 @@ void CompareStarts(const Args& args, const pcc::TaskSpec& spec, const pcc::Model
   nlohmann::json m = {{"starts", ms.starts}, {"completed_seeds", ms.completed}, {"optima", ms.optima.size()},
                       {"wall_time_s", SecondsSince(t0)}};
   if (!ms.optima.empty()) m["cost"] = ms.optima.front().cost;
+  m["locally_optimal"] = nlohmann::json::array();
+  for (const auto& o : ms.optima) {
+    nlohmann::json j = {{"cost", o.cost}, {"seeds", o.seeds}};
+    if (class_of) j["class"] = class_of(o.path.samples);
+    m["locally_optimal"].push_back(j);
+  }
   p->extra["multistart"] = m;
 }
 
@@ -564,7 +571,12 @@ void PlanGlobalTracedMode(const Args& args, const pcc::TaskSpec& spec, const pcc
   p->extra["deformed_classes"] = std::count_if(gr.routes.begin(), gr.routes.end(), [](const auto& r) { return r.ok; });
   p->found.clear();  // no psi chart to draw them on
   TakeBestRoute(gr, init, p);
-  if (args.compare_starts > 0) CompareStarts(args, spec, model, init->q, p);
+  if (args.compare_starts > 0) {
+    const auto routes = p->roadmap->Routes(spec.boundary == pcc::Boundary::kPeriodic, go.max_routes);
+    CompareStarts(args, spec, model, init->q, [&](const std::vector<pcc::PathSample>& path) {
+      return pcc::TracedClassOf(model, spec, *p->roadmap, slices, routes, path);
+    }, p);
+  }
 }
 
 // global (kinematic-only): the bb-algorithm over the sub-task classes of the ch. 3 roadmap.

@@ -55,9 +55,10 @@ TEST_P(TracedAgainstChart, SameRoadmap) {
 }
 
 // crank_3r_wrist15: an arm with other link lengths than the thesis's; block_3r: joint-limit
-// merges besides the singular points
+// merges besides the singular points; gamma = 10: 16 coregular values, four within 0.007 in t
 INSTANTIATE_TEST_SUITE_P(Tasks, TracedAgainstChart,
-                         ::testing::Values("crank_3r_gamma2.yaml", "crank_3r_wrist15.yaml", "block_3r.yaml"));
+                         ::testing::Values("crank_3r_gamma2.yaml", "crank_3r_wrist15.yaml", "block_3r.yaml",
+                                           "crank_3r_gamma10.yaml"));
 
 // From a configuration of a traced piece near the a- coregular value of crank_3r_gamma2, Newton
 // lands on the chart's root of (4.8) with J rank deficient there.
