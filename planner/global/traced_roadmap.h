@@ -8,11 +8,13 @@
 // projected sample of one lies on the other. Slices whose pieces do not pair one to one are
 // bisected in t, which locates splits, merges, starts and ends (the joint-limit nodes).
 //
-// Coregular values (sec. 4.3): where the total Jacobian loses rank on the admissible set. A slice
-// whose smallest singular value of J along a region is below that of the same region in both
-// neighbouring slices brackets one; Newton on f(q) = x(t), J(q)^T u = 0, |u| = 1 (unknowns q, t,
-// u) locates it. At each feasible one a pair of slices t_c -+ eps straddles it and the regions
-// that reach the singular configuration are joined, as in the chart construction.
+// Coregular values (sec. 4.3): where the total Jacobian loses rank on the task. From every local
+// minimum of the smallest singular value of J along a piece of a uniform slice, Newton on
+// f(q) = x(t), J(q)^T u = 0, |u| = 1 (unknowns q, t, u) locates one, kept if it lies within one
+// slice spacing of that slice. It is feasible where its joint angles hold an admissible
+// compliance (the coregular self-motion) and pieces on both sides reach it; there a pair of
+// slices t_c -+ eps straddles it and the regions that reach it are joined, as in the chart
+// construction.
 //
 // With the 3R chart (global/roadmap_3r.h) both constructions give the same nodes, edges and
 // routes on 3R-VSA particle tasks (tested); this one also works for arms without a chart.
