@@ -98,7 +98,7 @@ int DoStep(const Case& c, Step* s) {
     s->lo[i] = (qmin - c.q[i]) / dt;
     s->hi[i] = (qmax - c.q[i]) / dt;
   }
-  pcc_sns_problem_t p{&s->J, &s->W, c.x_dot, nullptr, s->lo, s->hi, 0.0};
+  pcc_sns_problem_t p{&s->J, &s->W, c.x_dot, nullptr, s->lo, s->hi, 0.0, nullptr, 1, nullptr, 0};
   pcc_sns_result_t r;
   return pcc_sns_solve(&p, s->qd, &r, &s->ws);
 }

@@ -1,5 +1,5 @@
 # Command-line and thesis-reproduction tests (pytest), run by ctest after the build.
-foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize runtime simulator lcmlog demo_report plan_stream can_dbc)
+foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize rate_check runtime simulator lcmlog demo_report plan_stream can_dbc)
   add_test(NAME cli.${t}
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(cli.${t} PROPERTIES ENVIRONMENT "PCC_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)

@@ -46,10 +46,11 @@ class Log:
             setattr(msg, k, v)
         self.events.append(lcm.Event(len(self.events), 1000 * len(self.events), channel, msg.encode()))
 
-    def tick(self, tick, state, plan_index, phi, q_ref, compute=0, late=0, misses=0, stale=0, reason=0):
+    def tick(self, tick, state, plan_index, phi, q_ref, compute=0, late=0, misses=0, stale=0, reason=0,
+             scale=1.0, scaled=0):
         self.add("PCC_RT_STATUS", "rt_status_t", utime=1000 * tick, tick=tick, plan_index=plan_index,
                  state=state, reason=reason, compute_us=compute, late_us=late, deadline_misses=misses,
-                 stale_ticks=stale)
+                 stale_ticks=stale, task_scale=scale, scaled_ticks=scaled)
         self.add("PCC_ACTUATOR_CMD", "actuator_cmd_t", utime=1000 * tick, tick=tick, n_q=6, state=state,
                  phi=list(phi), q_ref=list(q_ref))
 
@@ -72,7 +73,8 @@ def padded(v, n=16):
 def run_log(types, samples, path):
     """Four ticks: INIT, then RUN through samples 0..2 (each RUN tick targets the next sample).
     Known answers: timing of ticks 1..3, contacts 1e-3 at most off the targeted sample's x, one
-    command with a VSA position past pi/2 and one with a NaN, a probe 2 % off the plan's C_x."""
+    command with a VSA position past pi/2 and one with a NaN, a probe 2 % off the plan's C_x, tick 2
+    scaled to 0.25."""
     log = Log(types)
     log.state(samples[0].q, [1.0, 1.0])  # before any command: excluded and counted
     offsets = [(6e-4, 8e-4), (0.0, 5e-4), (-8e-4, -6e-4), (2e-4, 0.0)]
@@ -85,7 +87,8 @@ def run_log(types, samples, path):
             phi[3] = 1.6  # phi_c1 beyond vsa.phi's pi/2
         if tick == 3:
             phi[0] = math.nan
-        log.tick(tick, state, k, phi, q, *timing[tick], misses=1 if tick >= 2 else 0)
+        log.tick(tick, state, k, phi, q, *timing[tick], misses=1 if tick >= 2 else 0,
+                 scale=0.25 if tick == 2 else 1.0, scaled=1 if tick >= 2 else 0)  # tick 2 scaled
         x = samples[target].x
         log.state(samples[target].q, [x[0] + offsets[tick][0], x[1] + offsets[tick][1]], cmd_tick=tick)
         if tick == 2:
@@ -132,6 +135,7 @@ def test_known_answers(plan, types, tmp_path):
     assert (r["compute_us_median"], r["compute_us_p99"], r["compute_us_max"]) == (7, 100, 100)
     assert (r["late_wakeups_p99_us"], r["late_us_max"]) == (3000, 3000)
     assert r["deadline_misses"] == 1
+    assert (r["scaled_ticks"], r["task_scale_min"]) == (1, 0.25)
     assert r["commands"] == 4 and r["commands_out_of_range"] == 2
     assert r["command_ref_vs_plan_q_max"] == 0.0  # every command targets the sample chosen here
     assert r["max_ee_pos_err"] == pytest.approx(1e-3, abs=1e-12)

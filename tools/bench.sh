@@ -19,6 +19,25 @@ instr_per_call() { # case -> callgrind instructions per SNS step (difference of 
   echo $(( (b - a) / 1000 ))
 }
 
+random_instr() { # set -> callgrind instructions per pcc_sns_solve on the random set
+  valgrind --tool=callgrind --callgrind-out-file="$OUT/cg.rand" --toggle-collect='*RunCalls*' \
+    "$BIN/pcc-bench-sns-random" --calls 20000 --set "$1" 2>/dev/null
+  a=$(awk '/^(summary|totals):/ {print $2; exit}' "$OUT/cg.rand")
+  rm -f "$OUT/cg.rand"
+  echo $(( a / 20000 ))
+}
+
+echo "SNS on random problems (2,000 per set, 5 passes):" >&2
+jr=$("$BIN/pcc-bench-sns-random" --repeat 5 --json)
+ir=""
+for set in 5x6 9x10 6x7 3x7 5x6_actuator 9x10_actuator 9x10_actuator_vertical 9x10_scaled; do
+  ir="$ir\"$set\": $(random_instr $set), "
+done
+echo "runtime tick by part (callgrind):" >&2
+# the 2 s block plan of the runtime tests (firmware/rt/CMakeLists.txt writes its task)
+"$BIN/pcc-plan" instantaneous "$BUILD/rt_fixtures/block_3r_2s.yaml" --out "$OUT/block_3r_2s.lcm" 2>/dev/null
+tick=$(sh "$ROOT/tools/tick_profile.sh" "$BUILD" "$ROOT/arms/anthropomorphic_3r.yaml" "$OUT/block_3r_2s.lcm")
+
 echo "SNS step (total Jacobian + actuator weight + SNS), 200000 calls each:" >&2
 j3=$("$BIN/pcc-bench-sns" --case 3r --calls 200000 --json)
 j5=$("$BIN/pcc-bench-sns" --case 5r --calls 200000 --json)
@@ -71,10 +90,23 @@ if 'multistart' in s:
 print(json.dumps(r))" "$OUT/$mode$g.json"), "
 done
 
-python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" "{${global_runs%, }}" <<'PY'
+python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" "{${global_runs%, }}" "$jr" "{${ir%, }}" \
+  "$tick" <<'PY'
 import json, sys
-out, j3, j5, i3, i5, plans, glob = sys.argv[1:]
-r = {"sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
+out, j3, j5, i3, i5, plans, glob, jr, ir, tick = sys.argv[1:]
+instr = json.loads(ir)
+# targets on the random sets whose task is admissible: median and p99 <= 3 median
+target = {"5x6": 0.8, "5x6_actuator": 0.8, "9x10": 1.5, "9x10_actuator": 1.5}
+random_sets = []
+for s in json.loads(jr):
+    s["instructions_per_call"] = instr.get(s["set"])
+    if s["set"] in target:
+        s["target_median_us"] = target[s["set"]]
+        s["within_target"] = bool(s["median_us"] <= target[s["set"]] and s["p99_us"] <= 3 * s["median_us"])
+    random_sets.append(s)
+r = {"sns_random": random_sets,
+     "tick_profile": tick.splitlines(),
+     "sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
                   dict(json.loads(j5), instructions_per_call=int(i5))],
      "plan_wall_time_s_best_of_3": json.loads(plans),
      "crank": json.loads(glob)}
@@ -95,6 +127,16 @@ g5 = r["crank"].get("global_planar_5r_general", {})
 if g5.get("cost") is not None and g5.get("multistart", {}).get("cost") is not None:
     r["global_planar_5r_general_not_above_multistart"] = bool(g5["cost"] <= g5["multistart"]["cost"] + 1e-9)
 open(out, "w").write(json.dumps(r, indent=2) + "\n")
+print("SNS on random problems (J, x_dot N(0,1); 0 to 2 coordinates saturated, 0 to 4 for 3 x 7):")
+print(f"  {'set':24s} {'W':14s} {'median us':>9s} {'p99 us':>7s} {'instr/call':>10s}  target")
+for s in r["sns_random"]:
+    t = ""
+    if "target_median_us" in s:
+        t = f"median <= {s['target_median_us']} us, p99 <= 3x: {'ok' if s['within_target'] else 'MISSED'}"
+    print(f"  {s['set']:24s} {s['weight']:14s} {s['median_us']:9.2f} {s['p99_us']:7.2f} "
+          f"{s['instructions_per_call'] or 0:10d}  {t}")
+print("\n".join(r["tick_profile"]))
+print("SNS step of the thesis arms (total Jacobian + actuator weight + SNS):")
 for s in r["sns_step"]:
     print(f"  {s['case']}-VSA (n = {s['n']}, m = {s['m']}): median {s['median_us']:.2f} us, "
           f"p99 {s['p99_us']:.2f} us, {s['instructions_per_call']} instructions/call (callgrind)")

@@ -165,6 +165,9 @@ def analyse_run(events, counts, header, samples, arm, status_t):
         "compute_us_median": percentile(compute, 0.5),
         "compute_us_p99": percentile(compute, 0.99),
         "compute_us_max": worst(compute),
+        # SNS task scaling: ticks whose task the rate and joint limits did not admit in full
+        "scaled_ticks": statuses[-1].scaled_ticks,
+        "task_scale_min": min(s.task_scale for s in statuses),
     })
 
     # commands against the actuator limits, and their reference against the targeted plan sample

@@ -155,8 +155,8 @@ static int start(qp_t *s, const pcc_mat_t *G, const double *g0, double *x) {
   const int n = s->n;
   const int err = pcc_cholesky(G, L);
   if (err != PCC_OK) return err;
-  double e[PCC_MAX_Q];
-  double col[PCC_MAX_Q];
+  double e[PCC_MAX_QP_N];
+  double col[PCC_MAX_QP_N];
   pcc_mat_set_zero(J, n, n);
   double fro = 0.0;
   for (int c = 0; c < n; ++c) {
@@ -193,10 +193,10 @@ static double norm_of(const double *v, int n) {
  * leave: their multipliers are free, so step 2(b)(i) skips positions below m. Returns 0 when
  * CE[k] depends on the rows before it. */
 static int add_equality(qp_t *s, int k, double *x) {
-  double nv[PCC_MAX_Q];
-  double d[PCC_MAX_Q];
-  double z[PCC_MAX_Q];
-  double r[PCC_MAX_Q];
+  double nv[PCC_MAX_QP_N];
+  double d[PCC_MAX_QP_N];
+  double z[PCC_MAX_QP_N];
+  double r[PCC_MAX_QP_N];
   constraint_normal(s, k, nv);
   const double d2 = directions(s, nv, d, z, r);
   double zn = 0.0;
@@ -236,10 +236,10 @@ static qp_step_t step(qp_t *s, double *x) {
   pcc_qp_ws_t *ws = s->ws;
   const int q = s->q;
   const int p = ws->active[q];
-  double nv[PCC_MAX_Q];
-  double d[PCC_MAX_Q];
-  double z[PCC_MAX_Q];
-  double r[PCC_MAX_Q];
+  double nv[PCC_MAX_QP_N];
+  double d[PCC_MAX_QP_N];
+  double z[PCC_MAX_QP_N];
+  double r[PCC_MAX_QP_N];
   constraint_normal(s, p, nv);
   /* 2(a): step directions */
   const double d2 = directions(s, nv, d, z, r);
@@ -293,7 +293,7 @@ int pcc_qp_solve(const pcc_mat_t *G, const double *g0, const pcc_mat_t *CE, cons
   ws->n_dropped = 0;
   const int n = G->rows;
   const int m = (CE != 0) ? CE->rows : 0;
-  if ((n < 1) || (n > PCC_MAX_Q) || (G->cols != n) || (m < 0) || (m > PCC_MAX_X)) {
+  if ((n < 1) || (n > PCC_MAX_QP_N) || (G->cols != n) || (m < 0) || (m > PCC_MAX_X)) {
     return PCC_ERR_ARG;
   }
   if ((m > 0) && ((CE->cols != n) || (ce0 == 0))) return PCC_ERR_ARG;

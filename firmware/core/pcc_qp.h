@@ -15,7 +15,7 @@ extern "C" {
 #endif
 
 /* Bound on the constraints added (equalities not counted). */
-enum { PCC_QP_MAX_ITER = 8 * PCC_MAX_Q };
+enum { PCC_QP_MAX_ITER = 8 * PCC_MAX_QP_N };
 
 /* Workspace. After PCC_OK, n_added and n_dropped count the steps taken. After PCC_QP_OPTIMAL
  * it holds the active set and its multipliers: constraint active[k] (k < n_active) is equality
@@ -25,8 +25,8 @@ enum { PCC_QP_MAX_ITER = 8 * PCC_MAX_Q };
 typedef struct {
   pcc_mat_t J;                  /* L^-T Q, G = L L^T, L^-1 [active normals] = Q [R; 0] */
   pcc_mat_t R;                  /* upper triangular, n_active x n_active */
-  double u[PCC_MAX_Q + PCC_MAX_X];
-  int active[PCC_MAX_Q + PCC_MAX_X];
+  double u[PCC_MAX_QP_N + PCC_MAX_X];
+  int active[PCC_MAX_QP_N + PCC_MAX_X];
   int n_active;
   int n_added;                  /* constraints added, equalities included */
   int n_dropped;                /* bounds dropped (partial or dual-only steps) */
@@ -38,7 +38,7 @@ typedef enum {
   PCC_QP_DEPENDENT = 2    /* the equality constraints are linearly dependent */
 } pcc_qp_status_t;
 
-/* G: n x n positive definite (n <= PCC_MAX_Q; its lower triangle is read). CE: m x n, row i is
+/* G: n x n positive definite (n <= PCC_MAX_QP_N; its lower triangle is read). CE: m x n, row i is
  * equality i (m <= PCC_MAX_X; CE may be NULL for m = 0, then ce0 is not read). lo/hi: n
  * (infinite = no bound; lo_i > hi_i is infeasible).
  * Returns PCC_OK, PCC_ERR_ARG (sizes, NULL), PCC_ERR_NONFINITE (NaN anywhere, inf outside the

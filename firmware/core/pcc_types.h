@@ -21,7 +21,8 @@ enum {
   PCC_MAX_TASK_P = 3,                  /* m_p max (general planar) */
   PCC_MAX_TASK_C = 6,                  /* m_c = m_p (m_p + 1) / 2 max */
   PCC_MAX_X = PCC_MAX_TASK_P + PCC_MAX_TASK_C,
-  PCC_MAT_DIM = PCC_MAX_Q              /* storage of every pcc_mat_t */
+  PCC_MAX_QP_N = PCC_MAX_Q + 1,        /* QP variables: the joints and a task scale (pcc_sns.h) */
+  PCC_MAT_DIM = PCC_MAX_QP_N           /* storage of every pcc_mat_t */
 };
 
 /* One error enum for the core: 0 is success, a negative value says why not. */

@@ -115,6 +115,8 @@ static int send_status(pcc_runtime_t *rt, int state, int64_t plan_index) {
       .late_us = rt->late_us,
       .deadline_misses = rt->deadline_misses,
       .saturated = (int32_t)rt->tick.saturated,
+      .task_scale = rt->tick.task_scale,
+      .scaled_ticks = (int64_t)rt->tick.scaled_ticks,
       .clamped = (int32_t)rt->tick.clamped,
       .task_error = rt->tick.task_error,
       .stale_ticks = rt->sup.stale,

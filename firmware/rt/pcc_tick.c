@@ -107,6 +107,9 @@ int pcc_tick_init(pcc_tick_t *tk, const pcc_tick_cfg_t *cfg, const double *q0) {
   tk->task_error = 0.0;
   tk->correction = 0.0;
   tk->saturated = 0;
+  tk->task_scale = tk->corr_scale = 1.0;
+  tk->scaled_ticks = 0;
+  for (int i = 0; i < PCC_MAX_Q; ++i) tk->side[i] = 0;
   tk->clamped = 0;
   tk->core_err = PCC_OK;
   tk->sns_status = PCC_SNS_FREE;
@@ -130,7 +133,7 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
       (ref->q_ddot_next != 0 && !all_finite(ref->q_ddot_next, n))) {
     return PCC_RT_ERR_NONFINITE;
   }
-  double x_goal[PCC_MAX_X], f[PCC_MAX_X], e[PCC_MAX_X], r[PCC_MAX_X];
+  double x_goal[PCC_MAX_X], f[PCC_MAX_X], e[PCC_MAX_X], r_corr[PCC_MAX_X];
   for (int i = 0; i < m; ++i) x_goal[i] = x_ref[i] + (dx ? dx[i] : 0.0);
   int err = pcc_forward(arm, m_p, tk->q_cmd, f);
   if (err == PCC_OK) err = pcc_total_jacobian(arm, m_p, tk->q_cmd, &tk->J);
@@ -151,7 +154,7 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
   pcc_task_error(m_p, f, x_goal, e);
   double e2 = 0.0;
   for (int i = 0; i < m; ++i) {
-    r[i] = xd_ref[i] - tk->cfg.gain * e[i];
+    r_corr[i] = -tk->cfg.gain * e[i];
     e2 += e[i] * e[i];
   }
 
@@ -166,7 +169,9 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
     lo[i] = dmax(-v, dmin(0.0, (tk->q_min[i] - tk->q_cmd[i]) / dt)) - bias;
     hi[i] = dmin(v, dmax(0.0, (tk->q_max[i] - tk->q_cmd[i]) / dt)) - bias;
   }
-  const pcc_sns_problem_t p = {&tk->J, &tk->W, r, pref, lo, hi, 0.0};
+  const pcc_sns_problem_t p = {&tk->J,  &tk->W, xd_ref,   pref, lo,
+                               hi,      0.0,    r_corr,   1,    tk->side,
+                               PCC_TICK_SCALE_PROBES};
   pcc_sns_result_t res;
   err = pcc_sns_solve(&p, qd, &res, &tk->ws);
   if (err != PCC_OK) {
@@ -176,8 +181,9 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
   double q_new[PCC_MAX_Q], phi[PCC_MAX_Q];
   double corr = 0.0;
   if (res.status == PCC_SNS_RANK_DEFICIENT) {
-    /* no admissible velocity: SNS's least-squares best effort ignores the bounds; keep the step
-     * inside them (the joint rate and limit bounds hold on every tick; the task error grows) */
+    /* no admissible velocity even scaled: SNS's least-squares best effort ignores the bounds;
+     * keep the step inside them (the joint rate and limit bounds hold on every tick; the task
+     * error grows) */
     for (int i = 0; i < n; ++i) qd[i] = dmin(hi[i], dmax(lo[i], qd[i]));
   }
   for (int i = 0; i < n; ++i) {
@@ -207,6 +213,7 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
 
   uint32_t sat = 0;
   for (int i = 0; i < n; ++i) {
+    tk->side[i] = res.status == PCC_SNS_RANK_DEFICIENT ? 0 : res.side[i];
     if (res.side[i] != 0) sat |= pcc_rt_bit(i);
     tk->q_cmd[i] = q_new[i];
     tk->phi_cmd[i] = phi[i];
@@ -217,6 +224,9 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
   tk->task_error = sqrt(e2);
   tk->correction = corr;
   tk->sns_status = res.status;
+  tk->task_scale = res.scale;
+  tk->corr_scale = res.corr_scale;
+  if (res.status == PCC_SNS_SCALED) tk->scaled_ticks++;
   tk->core_err = PCC_OK;
   return PCC_RT_OK;
 }

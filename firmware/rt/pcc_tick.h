@@ -1,6 +1,9 @@
 /* One runtime tick on the model core (docs/architecture.md, runtime tick steps 2-3):
  *   r      = x_dot_ref + K (x_ref + dx - f(q_cmd))            task velocity with feedback
  *   qd     = SNS(J(q_cmd), W(q_cmd), r, preferred q_dot_plan + K_null (q_plan - q_cmd), bounds)
+ *            with task scaling: where the bounds do not admit r, J qd = s x_dot_ref - K e with the
+ *            largest s in [0, 1] (the plan's direction kept, the feedback not scaled), started
+ *            from the previous update's active set
  *   q_cmd += (q_plan_next - q_plan) + (qd - q_dot_plan) dt   (the plan's own step plus the
  *            correction, so a consistent plan is followed exactly rather than by Euler steps)
  *   phi    = h(q_cmd), rate limited against the last command, then clamped to the actuator range.
@@ -27,6 +30,10 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* QPs a scaled tick may spend on its scale after the first (pcc_sns.h): a bound on the tick's
+ * time; the scale is then admissible, and the largest where they suffice (most ticks). */
+enum { PCC_TICK_SCALE_PROBES = 8 };
 
 typedef enum { PCC_TICK_W_ACTUATOR = 0, PCC_TICK_W_JOINT = 1 } pcc_tick_weight_t;
 typedef enum {
@@ -62,6 +69,11 @@ typedef struct {
   double task_error;            /* |f(q_cmd) - x_ref - dx| at the start of the last update */
   double correction;            /* |qd - q_dot_plan|_inf of the last update, per second */
   uint32_t saturated;           /* SNS saturation set of the last update */
+  double task_scale;            /* SNS task scale of the last update: 1, or < 1 where the bounds
+                                   did not admit x_dot_ref (direction kept, pcc_sns.h) */
+  double corr_scale;            /* scale of the feedback term K e: 1 unless even it was scaled */
+  uint64_t scaled_ticks;        /* updates so far whose task was scaled */
+  signed char side[PCC_MAX_Q];  /* SNS active set of the last update: the next one starts there */
   uint32_t clamped;             /* actuators on a position or rate limit */
   int core_err;                 /* core error of the last failed update, PCC_OK otherwise */
   pcc_sns_status_t sns_status;

@@ -652,6 +652,31 @@ void ExportPlan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& m
                         {"ramp_s", spec.execution.ramp_s},
                         {"samples_crc32", info.samples_crc32},
                         {"max_task_error", info.max_task_error}};
+  const pcc::RateCheck& rc = info.rate;
+  if (!rc.checked) return;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const pcc::ScaledRun& r : rc.runs) {
+    runs.push_back({{"kind", "scaled"}, {"tau_start", r.tau_start}, {"tau_end", r.tau_end}, {"t_start", r.t_start},
+                    {"t_end", r.t_end}, {"min_scale", r.min_scale}, {"samples", r.samples}});
+  }
+  auto bound = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  (*summary)["plan"]["joint_rate"] = {{"angle", bound(spec.execution.angle_rate)},
+                                      {"compliance", bound(spec.execution.compliance_rate)},
+                                      {"realizable_at_speed", rc.scaled_samples == 0},
+                                      {"scaled_samples", rc.scaled_samples},
+                                      {"min_scale", rc.min_scale},
+                                      {"tau_min_scale", rc.tau_min_scale},
+                                      {"t_min_scale", rc.t_min_scale},
+                                      {"plan_rate_max", rc.plan_rate_max},
+                                      {"events", runs}};
+  if (rc.scaled_samples > 0) {
+    std::fprintf(stderr,
+                 "pcc-plan: warning: the plan is not realizable at its speed: at %ld of %ld samples the joint rates "
+                 "(execution.joint_rate) admit only part of the task velocity, down to %.3g of it at t = %.4g "
+                 "(%.3f s); the runtime would scale its task there (slow the task by %.3g or more)\n",
+                 rc.scaled_samples, info.sample_count, rc.min_scale, rc.t_min_scale, rc.tau_min_scale,
+                 rc.min_scale > 0.0 ? 1.0 / rc.min_scale : INFINITY);
+  }
 }
 
 // --plot of global and multistart on 3R-VSA tasks: the solution surface with the roadmap and

@@ -32,6 +32,39 @@ void WriteEvent(lcm_eventlog_t* log, const char* channel, int64_t utime, std::ve
   if (lcm_eventlog_write_event(log, &ev) != 0) throw InputError("plan: write failed");
 }
 
+// One sample against the joint rate bounds: x_dot and q_dot per second of plan time.
+void CheckRates(const Model& model, VelocitySolver* solver, const ExecutionSpec& exec, const VectorXd& q,
+                const VectorXd& x_dot, const VectorXd& q_dot, double dt, double tau, double t, RateCheck* rc) {
+  const int n = model.n();
+  VectorXd lo(n), hi(n), qd;
+  for (int i = 0; i < n; ++i) {
+    const double bound = i < model.n_p() ? exec.angle_rate : exec.compliance_rate;
+    // as the runtime's tick: the rate bound and the joint limits over one tick
+    lo(i) = std::max(-bound, std::min(0.0, (model.q_min()(i) - q(i)) / dt));
+    hi(i) = std::min(bound, std::max(0.0, (model.q_max()(i) - q(i)) / dt));
+    if (std::isfinite(bound)) rc->plan_rate_max = std::max(rc->plan_rate_max, std::abs(q_dot(i)) / bound);
+  }
+  pcc_sns_result_t res;
+  if (solver->SolveScaled(q, x_dot, lo, hi, &qd, &res) != PCC_OK) {
+    throw InputError("plan: no joint velocity at t = " + std::to_string(t) + " for the rate check");
+  }
+  const double s = res.status == PCC_SNS_SCALED ? res.scale : res.status == PCC_SNS_RANK_DEFICIENT ? 0.0 : 1.0;
+  if (s >= 1.0) return;
+  // a run goes on while the samples before it were scaled too
+  if (rc->runs.empty() || rc->runs.back().tau_end < tau - 1.5 * dt) rc->runs.push_back({tau, tau, t, t, s, 0});
+  ScaledRun& run = rc->runs.back();
+  run.tau_end = tau;
+  run.t_end = t;
+  run.min_scale = std::min(run.min_scale, s);
+  run.samples++;
+  rc->scaled_samples++;
+  if (s < rc->min_scale) {
+    rc->min_scale = s;
+    rc->tau_min_scale = tau;
+    rc->t_min_scale = t;
+  }
+}
+
 }  // namespace
 
 VectorXd PlanConfiguration(const Model& model, const TaskPath& task, VelocitySolver* solver,
@@ -79,6 +112,7 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   }
   // task-time advance of one tick at full speed: the step of the velocity bounds (2.9)
   const double dt_task = info.dt_us * 1e-6 / exec.duration_s;
+  info.rate.checked = std::isfinite(exec.angle_rate) || std::isfinite(exec.compliance_rate);
 
   std::vector<std::vector<uint8_t>> encoded;
   encoded.reserve(info.sample_count);
@@ -106,6 +140,8 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
     }
     // d/dtau = (ds/dtau) d/dt, ds/dtau = sigma / D
     const double sigma = law.Speed(tau);
+    if (info.rate.checked) CheckRates(model, solver, exec, q, sigma * xd / exec.duration_s, sigma * slope / exec.duration_s,
+                                      info.dt_us * 1e-6, tau, t, &info.rate);
     const VectorXd phi = model.Actuator(q);
     info.max_task_error = std::max(info.max_task_error, model.TaskError(q, x).norm());
 

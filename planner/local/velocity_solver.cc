@@ -47,7 +47,22 @@ int VelocitySolver::Solve(const VectorXd& q, const VectorXd& x_dot, double dt, c
     if (hold & (1u << i)) lo[i] = hi[i] = 0.0;
   }
   qd->resize(n);
-  pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), qd_pref ? qd_pref->data() : nullptr, lo, hi, 0.0};
+  const pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), qd_pref ? qd_pref->data() : nullptr, lo, hi, 0.0,
+                            nullptr, 0, nullptr, 0};
+  return pcc_sns_solve(&p, qd->data(), result, &ws_.sns);
+}
+
+int VelocitySolver::SolveScaled(const VectorXd& q, const VectorXd& x_dot, const VectorXd& qd_lo, const VectorXd& qd_hi,
+                                VectorXd* qd, pcc_sns_result_t* result) {
+  const int n = model_.n();
+  if (qd_lo.size() != n || qd_hi.size() != n) std::abort();
+  ToCore(model_.Jacobian(q), &ws_.J);
+  MatrixXd W;
+  if (!Weight(q, &W)) return PCC_ERR_DOMAIN;
+  ToCore(W, &ws_.W);
+  qd->resize(n);
+  const pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), nullptr, qd_lo.data(), qd_hi.data(), 0.0, nullptr, 1, nullptr,
+                            0};
   return pcc_sns_solve(&p, qd->data(), result, &ws_.sns);
 }
 

@@ -19,6 +19,11 @@ class VelocitySolver {
   int Solve(const VectorXd& q, const VectorXd& x_dot, double dt, const VectorXd* qd_pref,
             VectorXd* qd, pcc_sns_result_t* result, unsigned hold = 0);
 
+  // SNS with task scaling (pcc_sns.h) inside the velocity bounds qd_lo, qd_hi (n each): the
+  // largest fraction result->scale of x_dot those bounds admit at q, and its least-cost qd.
+  int SolveScaled(const VectorXd& q, const VectorXd& x_dot, const VectorXd& qd_lo, const VectorXd& qd_hi,
+                  VectorXd* qd, pcc_sns_result_t* result);
+
   // Newton iterations q <- q + dq with J dq = -(f(q) - x), minimum W-norm, limits respected.
   // Returns the number of iterations used, or -1 if |f(q) - x| did not drop below tol. Then
   // `extra_steps` more steps take the error from below tol to rounding, so that q no longer

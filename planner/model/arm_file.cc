@@ -20,13 +20,6 @@ std::string Word(const YAML::Node& n, const std::string& where) {
   return n.Scalar();
 }
 
-void ParseRates(const YAML::Node& n, RuntimeSpec* rt) {
-  const std::string w = "runtime.joint_rate";
-  CheckKeys(n, w, {"angle", "compliance"});
-  if (n["angle"]) rt->angle_rate = Positive(n["angle"], w + ".angle");
-  if (n["compliance"]) rt->compliance_rate = Positive(n["compliance"], w + ".compliance");
-}
-
 void ParseActuator(const YAML::Node& n, RuntimeSpec* rt) {
   const std::string w = "runtime.actuator";
   CheckKeys(n, w, {"primary", "rate"});
@@ -78,7 +71,9 @@ RuntimeSpec ParseRuntime(const YAML::Node& n, int n_p) {
   }
   if (n["gain"]) rt.gain = NonNegative(n["gain"], w + ".gain");
   if (n["null_gain"]) rt.null_gain = NonNegative(n["null_gain"], w + ".null_gain");
-  if (n["joint_rate"]) ParseRates(n["joint_rate"], &rt);
+  if (n["joint_rate"]) {
+    yaml_fields::JointRates(n["joint_rate"], "runtime.joint_rate", &rt.angle_rate, &rt.compliance_rate);
+  }
   if (n["actuator"]) ParseActuator(n["actuator"], &rt);
   if (n["dynamics"]) ParseDynamics(n["dynamics"], n_p, &rt);
   // a dynamics section turns the dynamic feedforward on unless feedforward says otherwise

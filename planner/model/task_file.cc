@@ -272,7 +272,11 @@ TaskSpec Parse(const YAML::Node& root, const std::string& origin) {
   }
   if (const YAML::Node i = root["initial"]) ParseInitial(i, &spec, n_q);
   if (const YAML::Node e = root["execution"]) {
-    CheckKeys(e, "execution", {"duration_s", "rate_hz", "turns", "ramp_s"});
+    CheckKeys(e, "execution", {"duration_s", "rate_hz", "turns", "ramp_s", "joint_rate"});
+    if (e["joint_rate"]) {
+      yaml_fields::JointRates(e["joint_rate"], "execution.joint_rate", &spec.execution.angle_rate,
+                              &spec.execution.compliance_rate);
+    }
     if (e["duration_s"]) spec.execution.duration_s = Positive(e["duration_s"], "execution.duration_s");
     if (e["rate_hz"]) spec.execution.rate_hz = Positive(e["rate_hz"], "execution.rate_hz");
     if (e["turns"]) {

@@ -2,6 +2,7 @@
 // initial configuration and execution settings. Schema: docs/task_format.md.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,10 @@ struct ExecutionSpec {
   double rate_hz = 1000.0;   // runtime tick rate = plan sample rate
   int turns = 1;             // passes t = 0 -> 1 played in a row (periodic tasks only, else 1)
   double ramp_s = 0.0;       // seconds to speed up from rest and to slow down to rest (time_law.h)
+  // joint rate bounds the plan is checked against (the runtime's, arm_format.md): |dq_p/dt| in
+  // rad/s, |dq_c/dt| in 1/s; infinite: no check
+  double angle_rate = INFINITY;
+  double compliance_rate = INFINITY;
 };
 
 struct IntegratorSpec {

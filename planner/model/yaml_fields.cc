@@ -71,6 +71,12 @@ double Positive(const YAML::Node& n, const std::string& where) {
   return v;
 }
 
+void JointRates(const YAML::Node& n, const std::string& where, double* angle, double* compliance) {
+  CheckKeys(n, where, {"angle", "compliance"});
+  if (n["angle"]) *angle = Positive(n["angle"], where + ".angle");
+  if (n["compliance"]) *compliance = Positive(n["compliance"], where + ".compliance");
+}
+
 double NonNegative(const YAML::Node& n, const std::string& where) {
   const double v = Scalar(n, where);
   if (!(v >= 0.0)) Fail(where, "must be >= 0, got " + n.Scalar());

@@ -29,6 +29,9 @@ double Scalar(const YAML::Node& n, const std::string& where);
 Eigen::VectorXd Vector(const YAML::Node& n, const std::string& where, int expected = -1);
 double Positive(const YAML::Node& n, const std::string& where);
 double NonNegative(const YAML::Node& n, const std::string& where);
+// `{angle: rad/s, compliance: 1/s}`, the joint rate bounds of the runtime arm file and of a
+// task's execution; keys left out leave their value.
+void JointRates(const YAML::Node& n, const std::string& where, double* angle, double* compliance);
 
 // parse(root) of the YAML document `text`; every error, yaml-cpp's or parse's, is rethrown as one
 // InputError line "ORIGIN: ..." ("ORIGIN: YAML: line L: ..." for syntax); an empty document is

@@ -493,7 +493,7 @@ TEST(QpDual, RefusesBadArguments) {
   bad = Gm;
   bad.rows = bad.cols = 0;
   EXPECT_EQ(solve(&bad, g0.data(), nullptr, nullptr, lo.data(), hi.data()), PCC_ERR_ARG);
-  bad.rows = bad.cols = PCC_MAX_Q + 1;
+  bad.rows = bad.cols = PCC_MAX_QP_N + 1;
   EXPECT_EQ(solve(&bad, g0.data(), nullptr, nullptr, lo.data(), hi.data()), PCC_ERR_ARG);
   pcc_mat_t ce_bad = CE;
   ce_bad.cols = 3;

@@ -1,74 +1,19 @@
-// SNS against a brute-force solution of the same small QP: every assignment of each joint to
-// free / lower bound / upper bound, the equality-constrained problem solved with Eigen (KKT
-// system), the cheapest feasible one kept.
+// SNS against a brute-force solution of the same small QP (qp_brute_force.h).
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "pcc_sns.h"
+#include "qp_brute_force.h"
 #include "test_util.h"
 
 namespace {
 
+using pcc_test::BruteForce;
+using pcc_test::Cost;
 using pcc_test::MatX;
+using pcc_test::Qp;
 using pcc_test::VecX;
-
-struct Qp {
-  MatX J, W;
-  VecX xd, qn, lo, hi;
-};
-
-double Cost(const Qp& p, const VecX& qd) { return 0.5 * (qd - p.qn).dot(p.W * (qd - p.qn)); }
-
-// Returns +inf cost if no assignment is feasible.
-double BruteForce(const Qp& p, VecX* best) {
-  const int n = static_cast<int>(p.W.rows()), m = static_cast<int>(p.J.rows());
-  double best_cost = std::numeric_limits<double>::infinity();
-  int total = 1;
-  for (int i = 0; i < n; ++i) total *= 3;
-  for (int code = 0; code < total; ++code) {
-    std::vector<int> side(n);
-    int c = code, nf = 0;
-    for (int i = 0; i < n; ++i) {
-      side[i] = c % 3 - 1;
-      c /= 3;
-      nf += side[i] == 0;
-    }
-    if (nf < m) continue;
-    // KKT: [W E^T... ] solved as min over qd with J qd = xd and qd_i = bound for saturated i
-    const int ns = n - nf;
-    MatX A = MatX::Zero(m + ns, n);
-    VecX b(m + ns);
-    A.topRows(m) = p.J;
-    b.head(m) = p.xd;
-    int r = m;
-    for (int i = 0; i < n; ++i) {
-      if (side[i] == 0) continue;
-      A(r, i) = 1.0;
-      b(r) = side[i] < 0 ? p.lo(i) : p.hi(i);
-      ++r;
-    }
-    MatX K = MatX::Zero(n + m + ns, n + m + ns);
-    K.topLeftCorner(n, n) = p.W;
-    K.topRightCorner(n, m + ns) = A.transpose();
-    K.bottomLeftCorner(m + ns, n) = A;
-    VecX rhs(n + m + ns);
-    rhs.head(n) = p.W * p.qn;
-    rhs.tail(m + ns) = b;
-    Eigen::FullPivLU<MatX> lu(K);
-    if (lu.rank() < K.rows()) continue;
-    const VecX qd = lu.solve(rhs).head(n);
-    bool ok = true;
-    for (int i = 0; i < n; ++i) ok = ok && qd(i) >= p.lo(i) - 1e-9 && qd(i) <= p.hi(i) + 1e-9;
-    if (!ok) continue;
-    const double cost = Cost(p, qd);
-    if (cost < best_cost) {
-      best_cost = cost;
-      *best = qd;
-    }
-  }
-  return best_cost;
-}
 
 TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
   std::mt19937 rng(2024);
@@ -89,7 +34,7 @@ TEST(Sns, OptimalAndFeasibleAgainstBruteForce) {
     VecX ref(n);
     const double ref_cost = BruteForce(p, &ref);
     pcc_mat_t Jm = pcc_test::FromEigen(p.J), Wm = pcc_test::FromEigen(p.W);
-    pcc_sns_problem_t prob{&Jm, &Wm, p.xd.data(), p.qn.data(), p.lo.data(), p.hi.data(), 0.0};
+    pcc_sns_problem_t prob{&Jm, &Wm, p.xd.data(), p.qn.data(), p.lo.data(), p.hi.data(), 0.0, nullptr, 0, nullptr, 0};
     pcc_sns_result_t res;
     pcc_sns_ws_t ws;
     VecX qd(n);
@@ -133,7 +78,7 @@ TEST(Sns, FreeSolutionEqualsWeightedPseudoinverse) {
   const VecX xd = (VecX(2) << 0.1, -0.2).finished();
   const VecX lo = VecX::Constant(4, -10), hi = VecX::Constant(4, 10);
   pcc_mat_t Jm = pcc_test::FromEigen(J), Wm = pcc_test::FromEigen(W);
-  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0, nullptr, 0, nullptr, 0};
   pcc_sns_result_t res;
   pcc_sns_ws_t ws;
   VecX qd(4);
@@ -151,7 +96,7 @@ TEST(Sns, ReportsRankDeficiencyWhenTooManyJointsSaturate) {
   const VecX xd = (VecX(2) << 3.0, 0.0).finished();
   const VecX lo = VecX::Constant(3, -0.1), hi = VecX::Constant(3, 0.1);
   pcc_mat_t Jm = pcc_test::FromEigen(J), Wm = pcc_test::FromEigen(W);
-  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0, nullptr, 0, nullptr, 0};
   pcc_sns_result_t res;
   pcc_sns_ws_t ws;
   VecX qd(3);
@@ -169,7 +114,7 @@ TEST(Sns, RejectsBadArguments) {
   pcc_sns_ws_t ws;
   VecX qd(3);
   lo(1) = 2.0;  // lo > hi
-  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0};
+  pcc_sns_problem_t prob{&Jm, &Wm, xd.data(), nullptr, lo.data(), hi.data(), 0.0, nullptr, 0, nullptr, 0};
   EXPECT_EQ(pcc_sns_solve(&prob, qd.data(), &res, &ws), PCC_ERR_ARG);
   lo(1) = -1.0;
   xd(0) = NAN;

@@ -164,7 +164,7 @@ Plan RandomPlan(Rng& r, const Case& c, bool hard) {
 
 struct Stats {
   int64_t cases = 0, ticks = 0, refused = 0, holds = 0, saturated = 0, admissible = 0, deficient = 0,
-          deficient_over = 0;
+          deficient_over = 0, scaled = 0;
   double over_max = 0.0;
 };
 
@@ -255,6 +255,7 @@ TEST(Property, TickCommandsStayInsideEveryLimit) {
       if (HasFatalFailure()) return;
       const double over = CheckReference(tk, prev_q, k, case_no);
       if (!held && tk.sns_status != PCC_SNS_RANK_DEFICIENT) s.admissible++;
+      if (!held && tk.sns_status == PCC_SNS_SCALED) s.scaled++;
       if (!held && tk.sns_status == PCC_SNS_RANK_DEFICIENT) {
         s.deficient++;
         s.deficient_over += over > 0.0;
@@ -265,14 +266,78 @@ TEST(Property, TickCommandsStayInsideEveryLimit) {
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("tick properties: %lld cases (%d drawn), %lld ticks, %lld refused, %lld holds, %lld "
-              "saturated, %lld without an admissible velocity (%lld of them past a joint rate bound, up to "
-              "%.3g times it), %.2f s\n", (long long)s.cases, drawn, (long long)s.ticks, (long long)s.refused,
-              (long long)s.holds, (long long)s.saturated, (long long)s.deficient, (long long)s.deficient_over,
+              "saturated, %lld scaled, %lld without an admissible velocity (%lld of them past a joint rate "
+              "bound, up to %.3g times it), %.2f s\n", (long long)s.cases, drawn, (long long)s.ticks,
+              (long long)s.refused, (long long)s.holds, (long long)s.saturated, (long long)s.scaled,
+              (long long)s.deficient, (long long)s.deficient_over,
               s.over_max, sec);
   EXPECT_LT(sec, 10.0);
   // the draws must exercise the checked case and the limits, not only the free case
   EXPECT_GT(s.admissible, (s.ticks - s.holds) * 2 / 5);  // measured 49 %
   EXPECT_GT(s.saturated, s.ticks / 20);
+}
+
+// Ticks whose task the bounds do not admit: SNS scales the plan's task velocity, so the
+// velocity the tick commands realizes J qd = s x_dot_ref - K e (e the task error it started
+// from) with the direction of x_dot_ref kept, and it stays inside the joint limits and rates.
+TEST(Property, ScaledTicksKeepTheTaskDirectionAndTheBounds) {
+  Rng r(20261224);
+  int64_t scaled = 0, corr_scaled = 0, checked = 0;
+  double s_min = 1.0;
+  for (int cs = 0; cs < 400; ++cs) {
+    Case c;
+    while (!RandomCase(r, &c, true)) {
+    }
+    if (cs % 4 != 0) c.cfg.gain = r.u(0.0, 5.0);  // mostly a feedback the bounds leave room for
+    pcc_tick_t tk;
+    if (pcc_tick_init(&tk, &c.cfg, c.q0) != PCC_RT_OK) continue;
+    Plan p = RandomPlan(r, c, true);
+    for (int a = 0; a < p.m; ++a) p.drift[a] = 0.0;  // consistent: the task is the plan's own
+    int64_t case_scaled = 0;
+    for (int k = 0; k < 40; ++k) {
+      double q[PCC_MAX_Q], qd[PCC_MAX_Q], x[PCC_MAX_X], xd[PCC_MAX_X];
+      double qn[PCC_MAX_Q], qdn[PCC_MAX_Q], xn[PCC_MAX_X], xdn[PCC_MAX_X];
+      p.At(k, q, qd, x, xd);
+      p.At(k + 1, qn, qdn, xn, xdn);
+      double prev_q[PCC_MAX_Q], f[PCC_MAX_X], e[PCC_MAX_X];
+      pcc_mat_t J;
+      for (int i = 0; i < tk.n; ++i) prev_q[i] = tk.q_cmd[i];
+      ASSERT_EQ(pcc_forward(&c.arm, c.cfg.m_p, prev_q, f), PCC_OK);
+      ASSERT_EQ(pcc_total_jacobian(&c.arm, c.cfg.m_p, prev_q, &J), PCC_OK);
+      pcc_task_error(c.cfg.m_p, f, x, e);
+      const double zero[PCC_MAX_Q] = {0};
+      const pcc_tick_ref_t ref = {q, qd, x, xd, qn, nullptr, qdn, zero};
+      if (pcc_tick_process(&tk, &ref, kDtUs) != PCC_RT_OK) continue;
+      CheckReference(tk, prev_q, k, cs);
+      if (HasFailure()) return;
+      if (tk.sns_status != PCC_SNS_SCALED) continue;
+      scaled++;
+      case_scaled++;
+      corr_scaled += tk.corr_scale < 1.0;
+      s_min = std::fmin(s_min, tk.task_scale);
+      ASSERT_GE(tk.task_scale, 0.0);
+      ASSERT_LT(tk.task_scale, 1.0);
+      // the commanded velocity: q_cmd moved by the plan's step plus (qd - q_dot_plan) dt
+      double v[PCC_MAX_Q];
+      for (int i = 0; i < tk.n; ++i) v[i] = (tk.q_cmd[i] - prev_q[i] - (qn[i] - q[i])) / kDt + qd[i];
+      double xd_norm = 0.0;
+      for (int a = 0; a < p.m; ++a) xd_norm = std::fmax(xd_norm, std::fabs(xd[a]) + tk.cfg.gain * std::fabs(e[a]));
+      for (int a = 0; a < p.m; ++a) {
+        double jv = 0.0;
+        for (int i = 0; i < tk.n; ++i) jv += J.a[a][i] * v[i];
+        const double want = tk.task_scale * xd[a] - tk.corr_scale * tk.cfg.gain * e[a];
+        // v comes from a difference of q_cmd values: rounding of order 1e-16 / dt
+        ASSERT_NEAR(jv, want, 1e-7 * (1.0 + xd_norm)) << "case " << cs << " tick " << k << " row " << a;
+      }
+      checked++;
+    }
+    EXPECT_EQ(tk.scaled_ticks, static_cast<uint64_t>(case_scaled)) << "case " << cs;  // the counter
+  }
+  std::printf("scaled ticks: %lld (%lld with the feedback scaled too), smallest scale %.3g\n", (long long)scaled,
+              (long long)corr_scaled, s_min);
+  EXPECT_GT(checked, 500);  // the draws reach the infeasible case, in both of its forms
+  EXPECT_GT(scaled - corr_scaled, 200);
+  EXPECT_GT(corr_scaled, 50);
 }
 
 TEST(Property, SnsVelocityStaysInsideItsBounds) {
@@ -309,7 +374,7 @@ TEST(Property, SnsVelocityStaysInsideItsBounds) {
       for (int i = 0; i < n && admissible; ++i) xd[a] += J.a[a][i] * ok[i];
       if (!admissible) xd[a] = r.u(-5.0, 5.0);
     }
-    const pcc_sns_problem_t p = {&J, &W, xd, pref, lo, hi, 0.0};
+    const pcc_sns_problem_t p = {&J, &W, xd, pref, lo, hi, 0.0, nullptr, 0, nullptr, 0};
     pcc_sns_result_t res;
     const int err = pcc_sns_solve(&p, qd, &res, &ws);
     if (err != PCC_OK) {
