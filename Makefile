@@ -19,7 +19,7 @@ configure: deps
 test: all
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-# The fast part of the suite (about 80 s on 2 cores): unit tests, the chapter-2 reproduction,
+# The fast part of the suite (about 55 s on 2 cores): unit tests, the chapter-2 reproduction,
 # bad input and the other short command-line tests. Left out by name: the QEMU guest (vcan.*),
 # fault injection (fault.*), the fuzz build and runs (fuzz.*), every network-namespace run
 # (*netns*), the long global and roadmap runs and the demo report (cli.global*,

@@ -136,6 +136,15 @@ def test_known_answers(plan, types, tmp_path):
     assert (r["late_wakeups_p99_us"], r["late_us_max"]) == (3000, 3000)
     assert r["deadline_misses"] == 1
     assert (r["scaled_ticks"], r["task_scale_min"]) == (1, 0.25)
+    # second differences at ticks 1 and 2 of the commands above (tick t sends sample t's phi;
+    # phi_c1 = 1.6 at tick 2, phi_p1 = NaN at tick 3, which is left out)
+    phis = [list(samples[k].phi) for k in range(4)]
+    phis[2][3], phis[3][0] = 1.6, math.nan
+    d2 = [(abs(phis[k + 1][i] - 2 * phis[k][i] + phis[k - 1][i]), k, i) for k in (1, 2) for i in range(6)]
+    value, tick, index = max(d for d in d2 if math.isfinite(d[0]))
+    assert (r["command_phi_d2_max"]["tick"], r["command_phi_d2_max"]["index"]) == (tick, index)
+    assert r["command_phi_d2_max"]["value"] == pytest.approx(value, abs=1e-15)
+    assert r["plan_phi_d2_max"]["value"] < 1e-3  # the block plan is smooth at 1 kHz
     assert r["commands"] == 4 and r["commands_out_of_range"] == 2
     assert r["command_ref_vs_plan_q_max"] == 0.0  # every command targets the sample chosen here
     assert r["max_ee_pos_err"] == pytest.approx(1e-3, abs=1e-12)

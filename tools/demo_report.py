@@ -137,6 +137,22 @@ def rel_err(est, ref):
     return math.sqrt(sum((e - r) ** 2 for e, r in zip(est, ref))) / den if den > 0 else None
 
 
+def second_difference_max(series):
+    """Largest |v[k+1] - 2 v[k] + v[k-1]| over (tick, values) entries of three consecutive ticks,
+    finite values only: {"value", "tick" (k), "index"}, or None."""
+    best = None
+    by_tick = dict(series)
+    for k, v in series:
+        a, b = by_tick.get(k - 1), by_tick.get(k + 1)
+        if a is None or b is None:
+            continue
+        for i, (x0, x1, x2) in enumerate(zip(a, v, b)):
+            d = x2 - 2.0 * x1 + x0
+            if math.isfinite(d) and (best is None or abs(d) > best["value"]):
+                best = {"value": abs(d), "tick": k, "index": i}
+    return best
+
+
 def analyse_run(events, counts, header, samples, arm, status_t):
     name, n_p, primary, vsa = arm
     n_q, m_p = header.n_q, header.m_p
@@ -187,7 +203,9 @@ def analyse_run(events, counts, header, samples, arm, status_t):
             ref_err = max(ref_err, max(abs(a - b) for a, b in zip(m.q_ref[:n_q], q[:n_q])))
     rep.update({"commands": len(cmds), "commands_out_of_range": out_of_range,
                 "command_ref_vs_plan_q_max": ref_err if cmds else None,
-                "task_offsets": counts.get("PCC_TASK_OFFSET", 0)})
+                "task_offsets": counts.get("PCC_TASK_OFFSET", 0),
+                "command_phi_d2_max": second_difference_max([(m.tick, m.phi[:2 * n_p]) for m in cmds]),
+                "plan_phi_d2_max": second_difference_max([(k, s.phi[:n_q]) for k, s in enumerate(samples)])})
 
     # end effector and probes against the plan sample targeted by the command in force: the
     # latest command before the message in the log's order
