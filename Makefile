@@ -5,7 +5,7 @@ BUILD_TYPE ?= Release
 CMAKE_FLAGS ?=
 JOBS ?= 2
 
-.PHONY: all deps configure check test test-sanitize demo bench vcan-rehearsal firmware-arm fuzz clean
+.PHONY: all deps configure check test test-sanitize demo bench vcan-rehearsal firmware-arm firmware-qemu fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -55,6 +55,11 @@ vcan-rehearsal: all
 
 # Cross build for a Cortex-M4F (arm-none-eabi-gcc, hard float) into $(BUILD)/arm/: model core,
 # the freestanding runtime modules of firmware/rt/ and a test image; prints text/data/bss per object and of the image.
+# The runtime on an emulated Cortex-M7 (QEMU mps2-an500): a crank turn (3R-VSA) and 2 s of the
+# 5R-VSA task, every command against pcc-rt on the host; reports in $(BUILD)/qemu/*/report.json.
+firmware-qemu: all
+	sh tools/firmware_qemu.sh $(BUILD)
+
 firmware-arm: deps
 	@test -f $(BUILD)/arm/build.ninja || cmake -S firmware/arm -B $(BUILD)/arm -G Ninja \
 	  -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/cmake/arm-none-eabi.cmake

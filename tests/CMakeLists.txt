@@ -20,6 +20,14 @@ add_test(NAME firmware_arm
           ${CMAKE_BINARY_DIR}/arm 65536)
 set_tests_properties(firmware_arm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# The runtime on an emulated Cortex-M7 (make firmware-qemu, tools/firmware_qemu.sh): the 2 s block
+# plan played in qemu-system-arm and on the host, every command compared; skipped without
+# arm-none-eabi-gcc or qemu-system-arm.
+add_test(NAME firmware_qemu
+  COMMAND sh ${CMAKE_SOURCE_DIR}/tools/firmware_qemu.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/qemu_test
+          ${CMAKE_SOURCE_DIR}/arms/anthropomorphic_3r.yaml ${CMAKE_BINARY_DIR}/rt_fixtures/block_3r_2s.lcm 2000)
+set_tests_properties(firmware_qemu PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 FIXTURES_REQUIRED rt_plan)
+
 # The cross build's heap-free snprintf, built for the host under another name, against libc's.
 set(arm_snprintf ${CMAKE_SOURCE_DIR}/firmware/arm/pcc_arm_snprintf.c)
 add_executable(arm_snprintf_test ${CMAKE_SOURCE_DIR}/firmware/arm/test/snprintf_test.c

@@ -241,3 +241,19 @@ def test_unrealizable_task_writes_nothing(tmp_path):
         assert rc == 2 and len(err.strip().splitlines()) == 1, err
         assert "outside [0.001, 10]" in err
         assert list(tmp_path.iterdir()) == []
+
+
+def test_commands_file_that_cannot_be_created(tmp_path, plan):
+    path, _ = plan
+    refused([RT, "--plan", path, "--arm", ARM, "--feedforward", "static", "--loopback", "--ticks", 1,
+             "--commands", tmp_path / "missing" / "commands.txt"], "--commands: cannot create", "pcc-rt: ")
+
+
+def test_config_c_refuses_a_bad_arm_file(tmp_path):
+    config_c = BUILD / "bin" / "pcc-rt-config-c"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "arms" / "anthropomorphic_3r.yaml").read_text().replace("gain: 200", "gain: -1"))
+    out = tmp_path / "config.c"
+    refused([config_c, bad, out], "runtime.gain", "pcc-rt-config-c: ")
+    assert not out.exists()
+    refused([config_c, tmp_path / "missing.yaml", out], "cannot open", "pcc-rt-config-c: ")

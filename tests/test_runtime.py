@@ -213,3 +213,17 @@ def test_three_crank_turns_from_rest_to_rest(tmp_path):
     stats = dict(zip(res.stdout.split()[1::2], res.stdout.split()[2::2]))
     assert stats["state"] == "RUN" and stats["ticks"] == "2500", res.stdout
     assert float(stats["task_error"]) < 1e-9
+
+
+def test_commands_file_has_every_tick(plan, tmp_path):
+    """--commands: one line a tick, tick count and state, then every actuator command exactly
+    (hexadecimal floats), the last one the command of the end line's tick."""
+    out = tmp_path / "commands.txt"
+    res = run_rt(plan, "--loopback", "--ticks", "50", "--feedforward", "static", "--commands", out)
+    assert res.returncode == 0, res.stderr
+    lines = [l.split() for l in out.read_text().splitlines()]
+    assert len(lines) == 50
+    assert [int(l[0]) for l in lines] == list(range(2, 52))  # the loopback's first tick runs before
+    assert all(len(l) == 2 + 6 and l[1] == "1" for l in lines[20:])  # RUN once the state is fresh
+    phi = [float.fromhex(v) for v in lines[-1][2:]]
+    assert all(math.isfinite(v) for v in phi)

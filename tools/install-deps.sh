@@ -1,6 +1,7 @@
 #!/bin/sh
 # Installs everything pcc needs on Debian (apt) and the pinned Python packages (pip). The
 # arm-none-eabi packages are for `make firmware-arm` and its test only; `make` does not use them;
+# qemu-system-arm runs the Cortex-M7 image (`make firmware-qemu` and its test, docs/runtime.md);
 # qemu-system-x86 and busybox-static are for the vcan guest (`make vcan-rehearsal`, docs/vcan.md),
 # which also fetches Debian's kernel package with apt-get download when it first runs; clang and
 # libclang-rt-dev (libFuzzer, ASan, UBSan) build the fuzz targets (docs/fuzzing.md); cppcheck
@@ -11,7 +12,7 @@ cd "$(dirname "$0")/.."
 
 DEBS="build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev libcgal-dev
 liblcm-dev liblcm-bin libglib2.0-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev can-utils
-valgrind gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-x86
+valgrind gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm qemu-system-x86
 busybox-static clang libclang-rt-dev cppcheck"
 
 missing=""

@@ -8,7 +8,7 @@
 # Tests left out (PCC_SANITIZE_EXCLUDE, a ctest -E regex):
 #   fuzz.*            the clang libFuzzer build has ASan and UBSan of its own (make fuzz)
 #   vcan.*            the QEMU guest runs the normal build's binaries (make vcan-rehearsal)
-#   firmware_arm      the Cortex-M cross build, not a host program
+#   firmware_arm, firmware_qemu  the Cortex-M cross builds, not host programs
 #   rt.tick_no_heap   interposes malloc/free, which ASan owns
 #   firmware.misra    cppcheck on the sources: nothing built here runs
 # and PCC_SANITIZE_SKIP (a ctest -E regex, default none) leaves out more; .ci/run uses it.
@@ -26,7 +26,7 @@
 # comes from the code fails all three runs.
 set -eu
 src=$1 dir=$2 jobs=${3:-2}
-exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|firmware_arm$|rt\.tick_no_heap$|firmware\.misra$)'}
+exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|firmware_(arm|qemu)$|rt\.tick_no_heap$|firmware\.misra$)'}
 mkdir -p "$(dirname "$dir")"
 start=$(date +%s)
 if [ ! -f "$dir/build.ninja" ]; then

@@ -10,31 +10,9 @@ set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
-set(root ${CMAKE_CURRENT_SOURCE_DIR}/../..)
-get_filename_component(root ${root} ABSOLUTE)
-find_program(LCM_GEN lcm-gen REQUIRED)
-find_file(LCM_CORETYPES lcm/lcm_coretypes.h PATHS /usr/include /usr/local/include
-  NO_CMAKE_FIND_ROOT_PATH REQUIRED)
-
-# The plan store decodes pcc.plan_header_t and pcc.plan_sample_t, the runtime loop and the
-# loopback transport the plant's and the runtime's messages: lcm-gen without the
-# publish/subscribe functions, and only lcm_coretypes.h (header only) from LCM.
-set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
-set(lcm_types plan_header_t plan_sample_t actuator_cmd_t joint_state_t rt_status_t task_offset_t)
-list(TRANSFORM lcm_types PREPEND ${root}/lcm_types/ OUTPUT_VARIABLE lcm_files)
-list(TRANSFORM lcm_files APPEND .lcm)
-list(TRANSFORM lcm_types PREPEND ${gen_dir}/pcc_ OUTPUT_VARIABLE gen_base)
-list(TRANSFORM gen_base APPEND .c OUTPUT_VARIABLE gen_c)
-list(TRANSFORM gen_base APPEND .h OUTPUT_VARIABLE gen_h)
-list(APPEND gen_h ${gen_dir}/lcm/lcm_coretypes.h)
-add_custom_command(
-  OUTPUT ${gen_c} ${gen_h}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}/lcm
-  COMMAND ${CMAKE_COMMAND} -E copy ${LCM_CORETYPES} ${gen_dir}/lcm/lcm_coretypes.h
-  COMMAND ${LCM_GEN} -c --c-no-pubsub --c-cpath ${gen_dir} --c-hpath ${gen_dir} ${lcm_files}
-  DEPENDS ${lcm_files}
-  COMMENT "lcm-gen: message types for arm-none-eabi")
-add_custom_target(pcc_lcm_arm_gen DEPENDS ${gen_c} ${gen_h})
+# root, gen_dir and the message types the plan store (pcc.plan_header_t, pcc.plan_sample_t),
+# the runtime loop and the loopback transport decode and encode
+include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/PccArmLcmGen.cmake)
 
 # The flags of pcc_freestanding_check (cmake/PccFreestanding.cmake) and the core's warnings;
 # sections per function so the image keeps only what it calls.

@@ -87,3 +87,12 @@ add_test(NAME rt.can_unavailable
     [ $rc = 1 ] && [ \"$out\" = 'pcc-rt: cannot open CAN interface vcan0: Address family not supported by protocol' ] \
     || { echo \"rc=$rc: $out\"; exit 1; }" sh $<TARGET_FILE:pcc-rt> ${rt_plan} ${rt_arm})
 set_tests_properties(rt.can_unavailable PROPERTIES FIXTURES_REQUIRED rt_plan SKIP_RETURN_CODE 77 TIMEOUT 10)
+
+# pcc-rt-config-c's C source against the arm file it comes from (generated here, at build time)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/anthropomorphic_3r_config.c
+  COMMAND pcc-rt-config-c ${rt_arm} ${CMAKE_CURRENT_BINARY_DIR}/anthropomorphic_3r_config.c
+  DEPENDS pcc-rt-config-c ${rt_arm})
+add_executable(rt_config_c_test test/config_c_test.c ${CMAKE_CURRENT_BINARY_DIR}/anthropomorphic_3r_config.c)
+target_link_libraries(rt_config_c_test PRIVATE pcc_rt)
+target_compile_options(rt_config_c_test PRIVATE ${PCC_WARNINGS})
+add_test(NAME rt.config_c COMMAND rt_config_c_test ${rt_arm})

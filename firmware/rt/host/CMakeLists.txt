@@ -13,3 +13,8 @@ target_compile_options(pcc_rt PRIVATE ${PCC_WARNINGS}
 add_executable(pcc-rt pcc_rt_main.c)
 target_link_libraries(pcc-rt PRIVATE pcc_rt)
 target_compile_options(pcc-rt PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)
+
+# The configuration of an arm file as C source, for targets without a file system (firmware/qemu/)
+add_executable(pcc-rt-config-c pcc_rt_config_c.c)
+target_link_libraries(pcc-rt-config-c PRIVATE pcc_rt)
+target_compile_options(pcc-rt-config-c PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)

@@ -44,6 +44,8 @@ static const char kUsage[] =
     "  --task-offset LIST offset of the position reference from the start, e.g. 0.005,0\n"
     "  --time-scale K     tick K times slower than real time (K dt of wall time per tick): the\n"
     "                     commands of the real rate on a slow host, e.g. an emulator\n"
+    "  --commands FILE    write every tick's state and actuator command (hexadecimal floats, one\n"
+    "                     line a tick) to FILE: for comparing runs, not for real-time use\n"
     "  --check            validate plan and arm, then exit\n"
     "  --help             this text\n"
     "Channels: in PCC_JOINT_STATE, PCC_TASK_OFFSET (and PCC_PLAN_HEADER, PCC_PLAN_SAMPLE before\n"
@@ -62,7 +64,7 @@ _Static_assert(PCC_SUP_INIT == PCC_RT_STATUS_T_STATE_INIT && PCC_SUP_RUN == PCC_
 
 /* The command line. */
 typedef struct {
-  const char *plan_path, *arm_path, *url, *can_iface;
+  const char *plan_path, *arm_path, *url, *can_iface, *commands_path;
   double rate, plan_timeout, time_scale;
   long ticks, stale;
   int loopback, check_only, plan_stream, plan_timeout_given;
@@ -78,6 +80,7 @@ typedef struct {
 } loop_stats_t;
 
 static double g_pool[POOL_DOUBLES];
+static FILE *g_commands; /* --commands */
 static pcc_plan_store_t g_plan;
 static pcc_plan_stream_t g_stream;
 static pcc_rt_config_t g_cfg;
@@ -169,7 +172,7 @@ static int parse_offset(options_t *o, const char *arg) {
 static int takes_value(const char *a) {
   static const char *const names[] = {"--plan", "--arm", "--rate", "--ticks", "--lcm-url", "--stale-ticks",
                                       "--plan-timeout", "--feedforward", "--task-offset", "--can",
-                                      "--time-scale"};
+                                      "--time-scale", "--commands"};
   for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
     if (strcmp(a, names[i]) == 0) return 1;
   }
@@ -198,6 +201,8 @@ static int parse_number(options_t *o, const char *a, const char *v) {
       return usage_error("--plan-timeout: a number of seconds in [0.001, 86400], got", v);
     }
     o->plan_timeout_given = 1;
+  } else if (strcmp(a, "--commands") == 0) {
+    o->commands_path = v;
   } else if (strcmp(a, "--ticks") == 0) {
     if (!parse_long(v, 0, 2000000000L, &o->ticks)) return usage_error("--ticks: a count >= 0, got", v);
   } else if (strcmp(a, "--stale-ticks") == 0) {
@@ -412,6 +417,11 @@ static loop_stats_t run_loop(const options_t *o, int64_t dt_us) {
   int64_t next = now_ns();
   while (!g_stop && (o->ticks < 0 || s.ticks < o->ticks)) {
     timed_tick(&next, period_ns, dt_us, &s);
+    if (g_commands) {
+      fprintf(g_commands, "%lld %d", (long long)g_rt.tick_count, s.state);
+      for (int i = 0; i < g_rt.tick.n; ++i) fprintf(g_commands, " %a", g_rt.tick.phi_cmd[i]);
+      fputc('\n', g_commands);
+    }
     if (s.state < 0 || s.state == PCC_SUP_FAULT) break;
     if (o->ticks < 0 && g_rt.plan_index >= g_plan.sample_count - 1) break;
   }
@@ -464,10 +474,21 @@ int main(int argc, char **argv) {
            (long long)g_plan.sample_count, (long long)dt_us, g_cfg.name);
     return 0;
   }
+  if (rc == RUN && o.commands_path != 0) {
+    g_commands = fopen(o.commands_path, "w");
+    if (g_commands == 0) {
+      fprintf(stderr, "pcc-rt: --commands: cannot create %s\n", o.commands_path);
+      rc = 2;
+    }
+  }
   if (rc == RUN) rc = start_realtime(&o, dt_us, ops, ctx);
   if (rc != RUN) return rc;
   const loop_stats_t s = run_loop(&o, dt_us);
   ops->close(ctx);
+  if (g_commands && fclose(g_commands) != 0) {
+    fprintf(stderr, "pcc-rt: --commands: cannot write %s\n", o.commands_path);
+    return 1;
+  }
   report(&s);
   if (o.can_iface) report_can(o.can_iface);
   return s.state == PCC_SUP_FAULT || s.state < 0 ? 1 : 0;
