@@ -169,9 +169,10 @@ int pcc_tick_process(pcc_tick_t *tk, const pcc_tick_ref_t *ref, int64_t dt_us) {
     lo[i] = dmax(-v, dmin(0.0, (tk->q_min[i] - tk->q_cmd[i]) / dt)) - bias;
     hi[i] = dmin(v, dmax(0.0, (tk->q_max[i] - tk->q_cmd[i]) / dt)) - bias;
   }
-  const pcc_sns_problem_t p = {&tk->J,  &tk->W, xd_ref,   pref, lo,
-                               hi,      0.0,    r_corr,   1,    tk->side,
-                               PCC_TICK_SCALE_PROBES};
+  const pcc_sns_problem_t p = {.J = &tk->J, .W = &tk->W, .x_dot = xd_ref, .qd_pref = pref,
+                               .qd_min = lo, .qd_max = hi, .rcond = 0.0, .x_corr = r_corr,
+                               .task_scaling = 1, .side0 = tk->side,
+                               .scale_probes = PCC_TICK_SCALE_PROBES};
   pcc_sns_result_t res;
   err = pcc_sns_solve(&p, qd, &res, &tk->ws);
   if (err != PCC_OK) {
