@@ -23,8 +23,7 @@ parts = [('pcc_runtime_process', 'whole tick (runtime step: poll, supervisor, ti
          ('pcc_actuator_weight', '    actuator weight W = J_phi^T J_phi'),
          ('pcc_sns_solve', '    SNS'),
          ('actuator_target', '    actuator target h(q) and dynamic feedforward'),
-         ('pcc_actuator_cmd_t_encode', '  command message encoding'),
-         ('pcc_rt_status_t_encode', '  status message encoding')]
+         ('pcc_actuator_cmd_t_encode', '  command message encoding')]
 counts = {}
 for line in sys.stdin:
     m = re.match(r'\s*([0-9,]+) \([ 0-9.]+%\)\s+\S*?:([A-Za-z_0-9.]+)', line)

@@ -32,38 +32,34 @@ bool VelocitySolver::Weight(const VectorXd& q, MatrixXd* W) const {
   return false;
 }
 
-int VelocitySolver::Solve(const VectorXd& q, const VectorXd& x_dot, double dt, const VectorXd* qd_pref,
-                          VectorXd* qd, pcc_sns_result_t* result, unsigned hold) {
-  const int n = model_.n();
+int VelocitySolver::Sns(const VectorXd& q, const VectorXd& x_dot, const VectorXd* qd_pref, const double* lo,
+                        const double* hi, int task_scaling, VectorXd* qd, pcc_sns_result_t* result) {
   ToCore(model_.Jacobian(q), &ws_.J);
   MatrixXd W;
   if (!Weight(q, &W)) return PCC_ERR_DOMAIN;
   ToCore(W, &ws_.W);
+  qd->resize(model_.n());
+  const pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), qd_pref ? qd_pref->data() : nullptr, lo, hi, 0.0,
+                            nullptr, task_scaling, nullptr, 0};
+  return pcc_sns_solve(&p, qd->data(), result, &ws_.sns);
+}
+
+int VelocitySolver::Solve(const VectorXd& q, const VectorXd& x_dot, double dt, const VectorXd* qd_pref,
+                          VectorXd* qd, pcc_sns_result_t* result, unsigned hold) {
   double lo[PCC_MAX_Q], hi[PCC_MAX_Q];
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < model_.n(); ++i) {
     // (2.9); a joint already outside a bound (rounding) may not move further out
     lo[i] = dt > 0.0 ? std::min(0.0, (model_.q_min()(i) - q(i)) / dt) : -INFINITY;
     hi[i] = dt > 0.0 ? std::max(0.0, (model_.q_max()(i) - q(i)) / dt) : INFINITY;
     if (hold & (1u << i)) lo[i] = hi[i] = 0.0;
   }
-  qd->resize(n);
-  const pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), qd_pref ? qd_pref->data() : nullptr, lo, hi, 0.0,
-                            nullptr, 0, nullptr, 0};
-  return pcc_sns_solve(&p, qd->data(), result, &ws_.sns);
+  return Sns(q, x_dot, qd_pref, lo, hi, 0, qd, result);
 }
 
 int VelocitySolver::SolveScaled(const VectorXd& q, const VectorXd& x_dot, const VectorXd& qd_lo, const VectorXd& qd_hi,
                                 VectorXd* qd, pcc_sns_result_t* result) {
-  const int n = model_.n();
-  if (qd_lo.size() != n || qd_hi.size() != n) std::abort();
-  ToCore(model_.Jacobian(q), &ws_.J);
-  MatrixXd W;
-  if (!Weight(q, &W)) return PCC_ERR_DOMAIN;
-  ToCore(W, &ws_.W);
-  qd->resize(n);
-  const pcc_sns_problem_t p{&ws_.J, &ws_.W, x_dot.data(), nullptr, qd_lo.data(), qd_hi.data(), 0.0, nullptr, 1, nullptr,
-                            0};
-  return pcc_sns_solve(&p, qd->data(), result, &ws_.sns);
+  if (qd_lo.size() != model_.n() || qd_hi.size() != model_.n()) std::abort();
+  return Sns(q, x_dot, nullptr, qd_lo.data(), qd_hi.data(), 1, qd, result);
 }
 
 int VelocitySolver::Correct(const VectorXd& x, double tol, int max_iter, VectorXd* q, int extra_steps,

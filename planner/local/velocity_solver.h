@@ -36,6 +36,10 @@ class VelocitySolver {
   Criterion criterion() const { return criterion_; }
 
  private:
+  // J(q), the criterion's W(q) and SNS with the given velocity bounds
+  int Sns(const VectorXd& q, const VectorXd& x_dot, const VectorXd* qd_pref, const double* lo, const double* hi,
+          int task_scaling, VectorXd* qd, pcc_sns_result_t* result);
+
   const Model& model_;
   Criterion criterion_;
   VectorXd diag_;
