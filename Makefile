@@ -5,7 +5,7 @@ BUILD_TYPE ?= Release
 CMAKE_FLAGS ?=
 JOBS ?= 2
 
-.PHONY: all deps configure check test test-sanitize demo bench vcan-rehearsal firmware-arm firmware-qemu fuzz clean
+.PHONY: all deps configure check test test-sanitize demo bench soak vcan-rehearsal firmware-arm firmware-qemu fuzz clean
 
 all: configure
 	cmake --build $(BUILD) -j $(JOBS)
@@ -39,6 +39,12 @@ demo: all
 
 bench: all
 	sh tools/bench.sh $(BUILD)
+
+# SOAK_SECONDS (default 600) of a periodic crank plan played without end against the simulator
+# over LCM (tools/soak.sh); figures and checks in $(BUILD)/soak/report.json. make test runs 60 s.
+SOAK_SECONDS ?= 600
+soak: all
+	sh tools/soak.sh $(BUILD) $(SOAK_SECONDS) $(BUILD)/soak
 
 # Jobs on a real vcan0 in a QEMU guest running Debian's kernel (docs/vcan.md), one boot each: by
 # default the rehearsal (frames, candump/canplayer round trip, error frames, pcc-rt --check),

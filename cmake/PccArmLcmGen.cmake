@@ -8,7 +8,7 @@ set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_file(LCM_CORETYPES lcm/lcm_coretypes.h PATHS /usr/include /usr/local/include
   NO_CMAKE_FIND_ROOT_PATH REQUIRED)
-set(pcc_arm_lcm_types plan_header_t plan_sample_t actuator_cmd_t joint_state_t rt_status_t task_offset_t)
+set(pcc_arm_lcm_types plan_header_t plan_knot_t actuator_cmd_t joint_state_t rt_status_t task_offset_t)
 list(TRANSFORM pcc_arm_lcm_types PREPEND ${root}/lcm_types/ OUTPUT_VARIABLE pcc_arm_lcm_files)
 list(TRANSFORM pcc_arm_lcm_files APPEND .lcm)
 list(TRANSFORM pcc_arm_lcm_types PREPEND ${gen_dir}/pcc_ OUTPUT_VARIABLE pcc_arm_lcm_base)

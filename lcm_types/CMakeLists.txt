@@ -27,7 +27,7 @@ target_compile_options(pcc_lcm_types PRIVATE -w)
 # sanitized.
 if(PCC_STACK_USAGE)
   set(PCC_LCM_STACK_TYPES actuator_cmd_t joint_state_t rt_status_t task_offset_t plan_header_t
-    plan_sample_t)
+    plan_knot_t)
   list(TRANSFORM PCC_LCM_STACK_TYPES PREPEND ${gen_dir}/pcc_ OUTPUT_VARIABLE lcm_stack_c)
   list(TRANSFORM lcm_stack_c APPEND .c)
   add_library(pcc_lcm_stack_usage OBJECT ${lcm_stack_c})

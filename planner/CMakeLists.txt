@@ -5,7 +5,8 @@
 #            boundary edges, bi-directional planner, path deformation (NLopt).
 #   global/  global planning: multi-start, the 3R chart, roadmaps (chart or traced self-motions),
 #            the bifurcation-branch algorithm.
-#   export/  plans for the runtime: time laws and the LCM plan file.
+#   export/  plans for the runtime: the knots of the LCM plan file, read back and played by the
+#            runtime's own plan store and player (firmware/rt).
 #   cli/     pcc-plan: arguments, summaries, output files.
 add_library(pcc_model STATIC
   model/arm_file.cc model/clearance.cc model/environment.cc model/geometry.cc model/initial_config.cc model/model.cc model/spline.cc model/task_file.cc model/task_path.cc
@@ -19,8 +20,8 @@ add_library(pcc_planner STATIC
   local/self_motion.cc local/velocity_solver.cc
   global/global_3r.cc global/global_rik3r.cc global/multistart.cc global/optimize.cc global/route_planner.cc global/global_traced.cc global/rik_chart_3r.cc
   global/roadmap_3r.cc global/roadmap_edges_3r.cc global/roadmap_rik3r.cc global/slice_components.cc global/traced_roadmap.cc
-  export/plan_export.cc export/time_law.cc)
-target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types PkgConfig::NLOPT PkgConfig::LCM)
+  export/plan_export.cc)
+target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types pcc_rt_freestanding PkgConfig::NLOPT PkgConfig::LCM)
 target_compile_options(pcc_planner PRIVATE ${PCC_WARNINGS})
 
 # the JSON summaries of results (pcc-plan, the tests and the roadmap benchmark)
@@ -36,7 +37,7 @@ target_compile_definitions(pcc-plan PRIVATE PCC_TOOLS_DIR="${CMAKE_SOURCE_DIR}/t
 
 file(GLOB planner_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test/*_test.cc)
 add_executable(planner_tests ${planner_tests})
-target_link_libraries(planner_tests PRIVATE pcc_report GTest::gtest_main)
+target_link_libraries(planner_tests PRIVATE pcc_report pcc_rt GTest::gtest_main)
 target_compile_options(planner_tests PRIVATE ${PCC_WARNINGS})
 target_compile_definitions(planner_tests PRIVATE PCC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(planner_tests TEST_PREFIX "planner." DISCOVERY_TIMEOUT 60

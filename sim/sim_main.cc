@@ -25,6 +25,7 @@
 
 extern "C" {
 #include "pcc_plan_file.h"
+#include "pcc_plan_player.h"
 }
 
 namespace {
@@ -155,15 +156,18 @@ bool Parse(int argc, char** argv, Args* a) {
 }
 
 // The first configuration of a plan file, which must be valid for the task's arm (the runtime's
-// plan store checks: CRC, dimensions, arm, sample period).
+// plan store checks: CRC, dimensions, arm, tick).
 pcc::VectorXd PlanStart(const std::string& path, const pcc::Model& model, double rate_hz) {
   std::vector<double> pool(1 << 21);
   pcc_plan_store_t plan{};
   pcc_plan_store_init(&plan, &model.arm(), model.arm_name().c_str(), model.m_p(), std::lround(1e6 / rate_hz),
                       pool.data(), pool.size());
   if (pcc_plan_file_load(&plan, path.c_str()) != PCC_RT_OK) throw pcc::InputError(path + ": " + plan.why);
+  pcc_plan_player_t player;
   pcc_plan_point_t p0;
-  if (pcc_plan_store_get(&plan, 0, &p0) != PCC_RT_OK) throw pcc::InputError(path + ": no samples");
+  if (pcc_plan_player_init(&player, &plan, 0) != PCC_RT_OK || pcc_plan_player_point(&player, 0, &p0) != PCC_RT_OK) {
+    throw pcc::InputError(path + ": no plan to play");
+  }
   return Eigen::Map<const pcc::VectorXd>(p0.q, model.n());
 }
 

@@ -13,6 +13,13 @@ add_test(NAME cli.demo_report_netns
 set_tests_properties(cli.demo_report_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE
   ENVIRONMENT "PCC_BUILD_DIR=${CMAKE_BINARY_DIR}")
 
+# 60 s of the soak (make soak runs 10 min): a periodic plan played without end against pcc-sim
+# over LCM in a network namespace, stopped by SIGINT at rest on a pass; memory flat, task error
+# and command limits checked (tools/soak.sh).
+add_test(NAME soak.netns_60s
+  COMMAND sh ${CMAKE_SOURCE_DIR}/tools/soak.sh ${CMAKE_BINARY_DIR} 60 ${CMAKE_BINARY_DIR}/soak_60s)
+set_tests_properties(soak.netns_60s PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+
 # Cortex-M4F cross build (make firmware-arm): links, no heap, text under 64 KiB; skipped when
 # arm-none-eabi-gcc is not installed.
 add_test(NAME firmware_arm

@@ -6,6 +6,8 @@
 #   pcc_bg CMD...                           starts CMD in the background; its PID in $pcc_pid
 #   pcc_wait PID                            waits for it; its exit status in $pcc_status
 #   pcc_wait_subscribed PID [PORT]          until PID has a UDP socket on the LCM port (7667)
+#   fail MESSAGE...                         "FAIL: MESSAGE" and exit 1
+#   field LINE KEY                          the value after KEY in an end line of "key value" pairs
 
 PCC_URL='udpm://239.255.76.67:7667?ttl=0'
 pcc_pids=
@@ -58,4 +60,13 @@ pcc_wait_subscribed() {
   done
   echo "FAIL: process $1 did not subscribe within 10 s"
   return 1
+}
+
+fail() {
+  echo "FAIL: $*"
+  exit 1
+}
+
+field() {
+  echo "$1" | awk -v k="$2" '{ for (i = 2; i < NF; i++) if ($i == k) { print $(i + 1); exit } }'
 }

@@ -1,7 +1,7 @@
 """Bad input to pcc-rt and pcc-sim (docs/reliability.md): damaged plans made here from a pcc-plan
-output with fixed seeds (truncated, bit-flipped, NaN / inf re-encoded with a matching CRC, wrong
-dimensions), arm files with inconsistent limits (tests/bad_input/arm/) and bad
-environment files (tests/bad_input/env/). Each gives one line on stderr and exit status 2 from
+output with fixed seeds (truncated, bit-flipped knots, knots missing, out of order, NaN / inf
+or of another size re-encoded with matching CRCs, wrong dimensions), arm files with
+inconsistent limits (tests/bad_input/arm/) and bad environment files (tests/bad_input/env/). Each gives one line on stderr and exit status 2 from
 the tool that read it, before anything is sent: pcc-rt prints its end line only after its tick
 loop, so an empty stdout means no tick ran and no PCC_ACTUATOR_CMD was published (checked on
 the wire too, in a network namespace with lcm-logger)."""
@@ -28,7 +28,7 @@ CORPUS = ROOT / "tests" / "bad_input"
 ARM_CORPUS = sorted((CORPUS / "arm").glob("*.yaml"))
 ENV_CORPUS = sorted((CORPUS / "env").glob("*.yaml"))
 PCC = lcmlog.load_types(BUILD)
-HEADER_T, SAMPLE_T = PCC.plan_header_t, PCC.plan_sample_t
+HEADER_T, KNOT_T = PCC.plan_header_t, PCC.plan_knot_t
 
 # the arm files: what each refusal says, after "pcc-rt: FILE: "
 ARM_EXPECT = {
@@ -51,7 +51,7 @@ def run(*args):
 
 @pytest.fixture(scope="module")
 def plan(tmp_path_factory):
-    """A 0.3 s block plan (301 samples) and its task file."""
+    """A 0.3 s block plan (104 knots, played in 301 ticks) and its task file."""
     d = tmp_path_factory.mktemp("rt_bad")
     text = (TASKS / "block_3r.yaml").read_text()
     assert "execution: {duration_s: 10, rate_hz: 1000}" in text
@@ -81,24 +81,40 @@ def refused_by_both(path, task, fragment):
     refused([SIM, "--task", task, "--start-plan", path, "--timeout", 0.1], fragment, "pcc-sim: ")
 
 
-def rewrite(src, dst, sample_edit=None, header_edit=None):
-    """The plan with sample (index, field, entry, value) changed, re-encoded, and the header's
-    CRC made to match the new samples: only the value checks can catch it."""
-    ev = lcmlog.read_log(src)
-    if sample_edit:
-        k, field, i, v = sample_edit
-        s = lcmlog.decode(SAMPLE_T, ev[k + 1].data)
-        values = list(getattr(s, field))
-        values[i] = v
-        setattr(s, field, values)
-        ev[k + 1].data = s.encode()
+def signed(crc):
+    """A CRC-32 as the int32_t field that holds its bit pattern."""
+    return crc - (1 << 32) if crc >= 1 << 31 else crc
+
+
+def sealed(knot):
+    """The knot encoded with its own CRC made to match."""
+    knot.crc32 = 0
+    knot.crc32 = signed(zlib.crc32(knot.encode()[:-4]))
+    return knot.encode()
+
+
+def rewrite(src, dst, knot_edit=None, header_edit=None, events=None):
+    """The plan (or its events as given) with knot k's fields changed ({field: value}, and
+    {"v_entry": (i, value)} for one entry of v), the knot's own CRC and the header's CRC over the knots made to match:
+    only the checks of the values can catch it."""
+    ev = events if events is not None else lcmlog.read_log(src)
+    if knot_edit:
+        k, edit = knot_edit
+        knot = lcmlog.decode(KNOT_T, ev[k + 1].data)
+        for name, v in edit.items():
+            if name == "v_entry":
+                i, value = v
+                name, v = "v", list(knot.v)
+                v[i] = value
+            setattr(knot, name, v)
+        ev[k + 1].data = sealed(knot)
     h = lcmlog.decode(HEADER_T, ev[0].data)
     for name, v in (header_edit or {}).items():
         setattr(h, name, v)
     crc = 0
     for e in ev[1:]:
         crc = zlib.crc32(e.data, crc)
-    h.samples_crc32 = crc - (1 << 32) if crc >= 1 << 31 else crc
+    h.knots_crc32 = signed(crc)
     ev[0].data = h.encode()
     lcmlog.write_log(dst, ev)
     return dst
@@ -110,7 +126,7 @@ def test_truncated_plan(tmp_path, plan, seed):
     raw = src.read_bytes()
     ev = lcmlog.read_log(src)
     rng = random.Random(seed)
-    # at an event boundary (a whole number of samples) or anywhere
+    # at an event boundary (a whole number of knots) or anywhere
     cut = ev[rng.randrange(1, len(ev))].offset if seed % 2 == 0 else rng.randrange(1, len(raw))
     bad = tmp_path / "cut.lcm"
     bad.write_bytes(raw[:cut])
@@ -119,21 +135,93 @@ def test_truncated_plan(tmp_path, plan, seed):
         lcmlog.read_plan(bad, PCC)
 
 
+def test_truncated_plan_names_the_knots(tmp_path, plan):
+    """Cut after knot 39: the count of knots taken against the header's."""
+    src, task = plan
+    ev = lcmlog.read_log(src)
+    bad = tmp_path / "cut.lcm"
+    bad.write_bytes(src.read_bytes()[:ev[41].offset])
+    refused_by_both(bad, task, "plan: truncated: 40 of 104 knots")
+
+
+def knot_flip_line(k, at, size):
+    """The runtime's reason for a flipped bit at byte `at` of knot k's message (size bytes):
+    the fingerprint (0..7) and n_v (24, 25) make it another message, anything else fails its CRC."""
+    if at < 8 or at in (24, 25):
+        return f"plan: knot {k} does not decode as pcc.plan_knot_t with 33 values ({size} bytes)"
+    return f"plan: knot {k}: its CRC does not match (damaged)"
+
+
 @pytest.mark.parametrize("seed", range(8))
-def test_bit_flip_in_a_sample(tmp_path, plan, seed):
-    """A flipped bit in a sample's encoded message: the samples' CRC-32 differs."""
+def test_bit_flip_in_a_knot(tmp_path, plan, seed):
+    """A flipped bit in a knot's encoded message: its own CRC-32 differs, the knot is named."""
     src, task = plan
     raw = bytearray(src.read_bytes())
     ev = lcmlog.read_log(src)
     rng = random.Random(100 + seed)
-    e = ev[rng.randrange(1, len(ev))]
-    pos = e.offset + lcmlog.EVENT_HEADER.size + len(e.channel) + rng.randrange(len(e.data))
-    raw[pos] ^= 1 << rng.randrange(8)
+    k = rng.randrange(len(ev) - 1)
+    e = ev[k + 1]
+    at = rng.randrange(len(e.data))
+    raw[e.offset + lcmlog.EVENT_HEADER.size + len(e.channel) + at] ^= 1 << rng.randrange(8)
     bad = tmp_path / "flip.lcm"
     bad.write_bytes(bytes(raw))
-    line = refused([RT, "--plan", bad, "--arm", ARM, "--ticks", 1, "--lcm-url", "memq://"], "plan: ", "pcc-rt: ")
-    assert "CRC" in line or "sample" in line or "fingerprint" in line, line
-    refused([SIM, "--task", task, "--start-plan", bad, "--timeout", 0.1], "plan: ", "pcc-sim: ")
+    refused_by_both(bad, task, knot_flip_line(k, at, len(e.data)))
+    with pytest.raises(lcmlog.LcmLogError):
+        lcmlog.read_plan(bad, PCC)
+
+
+@pytest.mark.parametrize("at", [3, 12, 20, 25, 293], ids=["fingerprint", "index", "s", "n_v", "crc"])
+def test_bit_flip_in_each_field_of_a_knot(tmp_path, plan, at):
+    src, task = plan
+    raw = bytearray(src.read_bytes())
+    e = lcmlog.read_log(src)[61]
+    raw[e.offset + lcmlog.EVENT_HEADER.size + len(e.channel) + at] ^= 0x01
+    bad = tmp_path / "flip.lcm"
+    bad.write_bytes(bytes(raw))
+    refused_by_both(bad, task, knot_flip_line(60, at, len(e.data)))
+
+
+def test_a_missing_knot_is_a_gap(tmp_path, plan):
+    src, task = plan
+    ev = lcmlog.read_log(src)
+    bad = rewrite(src, tmp_path / "gap.lcm", events=ev[:11] + ev[12:], header_edit={"knot_count": 103})
+    refused_by_both(bad, task, "plan: gap: knot 11 where 10 was due")
+
+
+def test_a_knot_too_many(tmp_path, plan):
+    src, task = plan
+    ev = lcmlog.read_log(src)
+    bad = tmp_path / "more.lcm"
+    lcmlog.write_log(bad, ev + ev[-1:])
+    refused_by_both(bad, task, "plan: more than the 104 knots the header announces")
+
+
+def test_knots_out_of_order(tmp_path, plan):
+    """s of knot 20 that of knot 19, both CRCs made to match."""
+    src, task = plan
+    s19 = lcmlog.decode(KNOT_T, lcmlog.read_log(src)[20].data).s
+    bad = rewrite(src, tmp_path / "order.lcm", (20, {"s": s19}))
+    refused_by_both(bad, task, f"plan: knot 20 at s = {s19!r}: expected 0 first, increasing, 1 last")
+
+
+def test_knot_changed_without_the_headers_crc(tmp_path, plan):
+    """A knot changed with its own CRC made to match, not the header's over all knots."""
+    src, task = plan
+    ev = lcmlog.read_log(src)
+    knot = lcmlog.decode(KNOT_T, ev[31].data)
+    knot.v = list(knot.v)
+    knot.v[0] += 1e-9
+    ev[31].data = sealed(knot)
+    bad = tmp_path / "crc.lcm"
+    lcmlog.write_log(bad, ev)
+    refused_by_both(bad, task, "plan: CRC of the knots is ")
+
+
+def test_not_periodic_but_said_to_be(tmp_path, plan):
+    """The block plan's last knot is not its first: a header that says periodic is refused."""
+    src, task = plan
+    bad = rewrite(src, tmp_path / "periodic.lcm", header_edit={"periodic": 1})
+    refused_by_both(bad, task, "plan: periodic, but the last knot is not the first plus the winding")
 
 
 @pytest.mark.parametrize("where", ["channel_length", "data_length"])
@@ -143,26 +231,35 @@ def test_bit_flip_in_the_event_framing(tmp_path, plan, where):
     src, task = plan
     raw = bytearray(src.read_bytes())
     ev = lcmlog.read_log(src)
-    raw[ev[150].offset + (23 if where == "channel_length" else 27)] ^= 1
+    raw[ev[50].offset + (23 if where == "channel_length" else 27)] ^= 1
     bad = tmp_path / "frame.lcm"
     bad.write_bytes(bytes(raw))
     refused([RT, "--plan", bad, "--arm", ARM, "--ticks", 1, "--lcm-url", "memq://"], "plan: ", "pcc-rt: ")
 
 
-@pytest.mark.parametrize("field,entry,value", [
-    ("q", 1, float("nan")), ("q", 4, float("inf")), ("q_dot", 0, float("-inf")), ("x", 2, float("nan")),
-    ("x_dot", 0, float("inf")), ("phi", 5, float("nan")),
-])
-def test_non_finite_sample_with_a_matching_crc(tmp_path, plan, field, entry, value):
+# v packs [q, dq/ds, d2q/ds2 (6 each), x, dx/ds, d2x/ds2 (5 each)]
+@pytest.mark.parametrize("entry,value", [
+    (1, float("nan")), (4, float("inf")), (6, float("-inf")), (12, float("nan")), (20, float("nan")),
+    (23, float("inf")), (32, float("nan")),
+], ids=["q1", "q4", "dq0", "d2q0", "x2", "dx0", "d2x4"])
+def test_non_finite_knot_with_matching_crcs(tmp_path, plan, entry, value):
     src, task = plan
-    bad = rewrite(src, tmp_path / "nan.lcm", (150, field, entry, value))
-    refused_by_both(bad, task, "plan: sample 150: value is NaN or inf")
+    bad = rewrite(src, tmp_path / "nan.lcm", (50, {"v_entry": (entry, value)}))
+    refused_by_both(bad, task, "plan: knot 50: value is NaN or inf")
 
 
-def test_non_zero_past_the_dimensions(tmp_path, plan):
+def test_non_finite_s_with_matching_crcs(tmp_path, plan):
     src, task = plan
-    bad = rewrite(src, tmp_path / "past.lcm", (10, "q", 10, 0.5))
-    refused_by_both(bad, task, "plan: sample 10: non-zero entry past n_q / m_x")
+    bad = rewrite(src, tmp_path / "nan_s.lcm", (7, {"s": float("nan")}))
+    refused_by_both(bad, task, "plan: knot 7: value is NaN or inf")
+
+
+def test_knot_of_another_size(tmp_path, plan):
+    """A knot with a value more than 3 (n_q + m_x), both CRCs made to match."""
+    src, task = plan
+    knot = lcmlog.decode(KNOT_T, lcmlog.read_log(src)[11].data)
+    bad = rewrite(src, tmp_path / "size.lcm", (10, {"n_v": knot.n_v + 1, "v": list(knot.v) + [0.0]}))
+    refused_by_both(bad, task, "plan: knot 10 does not decode as pcc.plan_knot_t with 33 values (302 bytes)")
 
 
 @pytest.mark.parametrize("edit", [

@@ -1,6 +1,6 @@
 """tools/demo_report.py on synthetic run logs with known answers (encoded with the generated types,
-written with tools/lcmlog.py around a real plan of pcc-plan), and its refusals of bad input: one
-line, exit 2, nothing half written."""
+written with tools/lcmlog.py around a real plan of pcc-plan, played tick by tick by pcc-rt
+--plan-samples), and its refusals of bad input: one line, exit 2, nothing half written."""
 import json
 import math
 import os
@@ -28,10 +28,10 @@ def types(lcm_types):
     return lcm_types
 
 
-@pytest.fixture
-def plan(block_plan, lcm_types):
-    """(plan.lcm, its samples)."""
-    return block_plan[0], lcmlog.read_plan(block_plan[0], lcm_types)[1]
+@pytest.fixture(scope="module")
+def plan(block_plan):
+    """(plan.lcm, the plan at each tick as the runtime plays it)."""
+    return block_plan[0], lcmlog.plan_samples(block_plan[0], ARM, BUILD)
 
 
 class Log:
@@ -52,12 +52,12 @@ class Log:
                  state=state, reason=reason, compute_us=compute, late_us=late, deadline_misses=misses,
                  stale_ticks=stale, task_scale=scale, scaled_ticks=scaled)
         self.add("PCC_ACTUATOR_CMD", "actuator_cmd_t", utime=1000 * tick, tick=tick, n_q=6, state=state,
-                 phi=list(phi), q_ref=list(q_ref))
+                 phi=padded(phi), q_ref=padded(q_ref))
 
     def state(self, q, p, cmd_tick=-1):
         """A joint state and its contact; cmd_tick: the command the plant integrated with."""
         self.seq += 1
-        self.add("PCC_JOINT_STATE", "joint_state_t", utime=1000 * self.seq, seq=self.seq, n_q=6, q=list(q))
+        self.add("PCC_JOINT_STATE", "joint_state_t", utime=1000 * self.seq, seq=self.seq, n_q=6, q=padded(q))
         self.add("PCC_SIM_CONTACT", "sim_contact_t", utime=1000 * self.seq, seq=self.seq, p=list(p),
                  cmd_tick=cmd_tick)
 
@@ -71,7 +71,7 @@ def padded(v, n=16):
 
 
 def run_log(types, samples, path):
-    """Four ticks: INIT, then RUN through samples 0..2 (each RUN tick targets the next sample).
+    """Four ticks: INIT, then RUN through plan ticks 0..2 (each RUN tick targets the next one).
     Known answers: timing of ticks 1..3, contacts 1e-3 at most off the targeted sample's x, one
     command with a VSA position past pi/2 and one with a NaN, a probe 2 % off the plan's C_x, tick 2
     scaled to 0.25."""
@@ -131,6 +131,9 @@ def test_known_answers(plan, types, tmp_path):
     assert stdout.startswith("demo_report: 4 ticks, 1 deadline misses")
     r = json.loads((out / "report.json").read_text())
     assert r["ticks"] == 4 and r["ticks_missing"] == 0
+    assert r["plan"] == {"arm": "anthropomorphic-3r", "n_q": 6, "m_x": 5, "dt_us": 1000, "knot_count": 104,
+                         "bytes": plan_path.stat().st_size, "periodic": False, "turns": 1}
+    assert r["plan"]["bytes"] == 35172
     assert r["timing_samples"] == 3  # tick 0 reports no previous tick
     assert (r["compute_us_median"], r["compute_us_p99"], r["compute_us_max"]) == (7, 100, 100)
     assert (r["late_wakeups_p99_us"], r["late_us_max"]) == (3000, 3000)
@@ -196,6 +199,8 @@ def test_bad_input_is_one_line_and_leaves_the_old_report(plan, types, tmp_path):
     bad = tmp_path / "bad.lcm"
     at = lcmlog.read_log(log)[1].offset
     bad.write_bytes(raw[:at] + bytes([raw[at] ^ 0xFF]) + raw[at + 1:])  # event 1's sync word
+    cut = tmp_path / "cut.lcm"
+    lcmlog.write_log(cut, lcmlog.read_log(plan_path)[:41])
     other_arm = tmp_path / "other.yaml"
     other_arm.write_text(ARM.read_text().replace("name: anthropomorphic-3r ", "name: other-3r "))
     cases = [
@@ -208,6 +213,11 @@ def test_bad_input_is_one_line_and_leaves_the_old_report(plan, types, tmp_path):
          f"demo_report: {log}: first event on PCC_JOINT_STATE, expected PCC_PLAN_HEADER"),
         (["--log", log, "--plan", plan_path, "--arm", other_arm, "--out-dir", out],
          f"demo_report: {plan_path}: plan for arm 'anthropomorphic-3r' with 3 joints, {other_arm} is 'other-3r' with 3"),
+        (["--log", log, "--plan", cut, "--arm", ARM, "--out-dir", out],
+         f"demo_report: {cut}: 40 knots, the header says 104"),
+        (["--log", log, "--plan", plan_path, "--arm", ARM, "--out-dir", out, "--turns", "2"],
+         f"demo_report: pcc-rt: --turns: {plan_path} holds a plan that is not periodic "
+         "(it plays its 1 passes)"),
         (["--log", log, "--plan", plan_path, "--arm", log, "--out-dir", out], f"demo_report: {log}: not YAML"),
         (["--log", log, "--plan", plan_path, "--arm", ARM, "--out-dir", tmp_path / "nowhere"],
          f"demo_report: {tmp_path / 'nowhere'}: not a directory"),

@@ -138,7 +138,7 @@ def test_crank_gamma2_global_over_the_roadmap(tmp_path):
     opt = r["locally_optimal"]
     assert r["cost"] == min(o["cost"] for o in opt)
     assert r["best_route"] == opt[0]["route"]
-    assert 0 <= r["best_class"] < 5 and r["plan"]["samples"] > 0
+    assert 0 <= r["best_class"] < 5 and r["plan"]["knots"] > 0
     # every class is deformed, culled by its lower bound or reported as failed
     assert len(opt) + len(r["culled_routes"]) + len(r["failed_routes"]) == 5
     assert r["promising_classes"] == len(opt) + len(r["failed_routes"])  # promising ones only are deformed

@@ -57,7 +57,9 @@ def test_5r_general_optimized_below_2_40(tmp_path):
     optima = r["local_optima"]
     assert optima[0]["cost"] == r["cost"] and [o["cost"] for o in optima] == sorted(o["cost"] for o in optima)
     assert sum(o["starts"] for o in optima) <= 4
-    assert r["max_task_error"] <= TASK_TOL and r["plan"]["max_task_error"] <= 1e-9
+    # the plan's knot interpolant on the task within its budget (1e-9 m, 1e-8 relative compliance)
+    interp = r["plan"]["interpolation"]
+    assert r["max_task_error"] <= TASK_TOL and interp["position"] <= 1e-9 and interp["compliance"] <= 1e-8
     check_csv(c, 5, [-INF] * 5 + [0.001] * 5, [INF] * 5 + [10.0] * 5, r["cost"])
     assert out.stat().st_size > 0
 

@@ -1,5 +1,6 @@
-"""pcc-rt --plan-stream on the command line: the options, and the bounded wait when nothing is
-streamed (memq://, in process: no network). Streams between processes are tested in a network
+"""pcc-rt --plan-stream on the command line: the options (the plan source, --plan-timeout, the
+ring's --stream-lead and --ring-kib, --plan-samples only for a file), and the bounded wait when
+nothing is streamed (memq://, in process: no network). Streams between processes are tested in a network
 namespace (firmware/rt/test/plan_stream_netns_test.sh)."""
 import os
 import subprocess
@@ -34,14 +35,34 @@ def test_exactly_one_plan_source(tmp_path):
              "pcc-rt: --plan-timeout: a number of seconds in [0.001, 86400], got 0")
     one_line(rt("--plan-stream", "--plan-timeout"), "pcc-rt: missing value after --plan-timeout")
     res = subprocess.run([RT, "--help"], capture_output=True, text=True)
-    assert res.returncode == 0 and "--plan-stream" in res.stdout and "--plan-timeout" in res.stdout
+    assert res.returncode == 0
+    for option in ("--plan-stream", "--plan-timeout", "--stream-lead", "--ring-kib"):
+        assert option in res.stdout, option
+
+
+def test_ring_options(tmp_path):
+    only = "pcc-rt: --stream-lead, --ring-kib: only with --plan-stream"
+    one_line(rt("--plan", tmp_path / "p.lcm", "--stream-lead", "2"), only)
+    one_line(rt("--plan", tmp_path / "p.lcm", "--ring-kib", "8"), only)
+    for bad in ("-1", "3601", "soon"):
+        one_line(rt("--plan-stream", "--stream-lead", bad), f"pcc-rt: --stream-lead: seconds in [0, 3600], got {bad}")
+    for bad in ("0", "16385", "1.5"):
+        one_line(rt("--plan-stream", "--ring-kib", bad), f"pcc-rt: --ring-kib: KiB in [1, 16384], got {bad}")
+    one_line(rt("--plan-stream", "--ring-kib"), "pcc-rt: missing value after --ring-kib")
+
+
+def test_plan_samples_only_of_a_file_played_a_number_of_turns(tmp_path):
+    refusal = "pcc-rt: --plan-samples: a plan file played a number of turns, not a stream or forever"
+    one_line(rt("--plan-stream", "--plan-samples", tmp_path / "s.csv"), refusal)
+    one_line(rt("--plan", tmp_path / "p.lcm", "--turns", "forever", "--plan-samples", tmp_path / "s.csv"), refusal)
+    assert not (tmp_path / "s.csv").exists()
 
 
 def test_nothing_streamed_times_out():
     start = time.monotonic()
     res = rt("--plan-stream", "--lcm-url", "memq://", "--plan-timeout", "0.3", "--loopback")
     waited = time.monotonic() - start
-    one_line(res, "pcc-rt: plan stream: no plan header within 0.3 s (0 samples without one ignored)")
+    one_line(res, "pcc-rt: plan stream: no plan header within 0.3 s (0 knots without one ignored)")
     assert 0.3 <= waited < 5.0, waited
 
 

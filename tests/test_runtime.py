@@ -6,6 +6,7 @@ import os
 import re
 import struct
 import subprocess
+import sys
 import zlib
 from pathlib import Path
 
@@ -13,6 +14,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = Path(os.environ.get("PCC_BUILD_DIR", ROOT / "build"))
+sys.path.insert(0, str(ROOT / "tools"))
+import lcmlog  # noqa: E402
+
 PLAN = BUILD / "bin" / "pcc-plan"
 RT = BUILD / "bin" / "pcc-rt"
 ARM = ROOT / "arms" / "anthropomorphic_3r.yaml"
@@ -59,11 +63,16 @@ def write_events(path, events):
 
 
 def fix_crc(events):
-    """Rewrites the header's samples_crc32 (its last 4 bytes) to match the samples."""
+    """Rewrites the header's knots_crc32 (its last 4 bytes) to match the knots."""
     crc = 0
     for _, data in events[1:]:
         crc = zlib.crc32(data, crc)
     events[0][1][-4:] = struct.pack(">I", crc)
+
+
+def seal(data):
+    """Rewrites a knot's own crc32 (its last 4 bytes) to match the bytes before it."""
+    data[-4:] = struct.pack(">I", zlib.crc32(bytes(data[:-4])))
 
 
 def run_rt(plan, *extra, arm=ARM):
@@ -93,19 +102,32 @@ def test_good_plan_checks_and_plays(plan):
     assert float(stats["task_error"]) < 1e-9
 
 
+# an encoded knot: fingerprint (8), index (8), s (8), n_v (2), v (8 n_v), crc32 (4)
+V0 = 26
+
+
 def test_corrupted_crc(plan, tmp_path):
     ev = read_events(plan)
-    ev[40][1][31] ^= 0x01  # least significant byte of t (big-endian double at 24..31)
+    ev[40][1][V0 + 7] ^= 0x01  # least significant byte of v[0] (big-endian double)
     bad = tmp_path / "crc.lcm"
     write_events(bad, ev)
-    refused(run_rt(bad, "--check"), "CRC")
+    refused(run_rt(bad, "--check"), "knot 39: its CRC does not match")
+
+
+def test_corrupted_crc_over_the_knots(plan, tmp_path):
+    ev = read_events(plan)
+    ev[40][1][V0 + 7] ^= 0x01
+    seal(ev[40][1])  # the knot's own CRC matches, the header's over all knots does not
+    bad = tmp_path / "crc.lcm"
+    write_events(bad, ev)
+    refused(run_rt(bad, "--check"), "CRC of the knots")
 
 
 def test_truncated(plan, tmp_path):
     raw = plan.read_bytes()
     bad = tmp_path / "truncated.lcm"
     bad.write_bytes(raw[: len(raw) // 2])
-    refused(run_rt(bad, "--check"), "truncated")
+    refused(run_rt(bad, "--check"), "truncated: ")
 
 
 def test_gap(plan, tmp_path):
@@ -114,16 +136,17 @@ def test_gap(plan, tmp_path):
     fix_crc(ev)
     bad = tmp_path / "gap.lcm"
     write_events(bad, ev)
-    refused(run_rt(bad, "--check"), "gap")
+    refused(run_rt(bad, "--check"), "gap: knot 20 where 19 was due")
 
 
 def test_nan_with_a_matching_crc(plan, tmp_path):
     ev = read_events(plan)
-    ev[30][1][32:40] = struct.pack(">d", math.nan)  # q[0] of sample 29
+    ev[30][1][V0:V0 + 8] = struct.pack(">d", math.nan)  # q[0] of knot 29
+    seal(ev[30][1])
     fix_crc(ev)
     bad = tmp_path / "nan.lcm"
     write_events(bad, ev)
-    refused(run_rt(bad, "--check"), "NaN")
+    refused(run_rt(bad, "--check"), "knot 29: value is NaN or inf")
 
 
 def test_wrong_dimensions(tmp_path):
@@ -141,7 +164,7 @@ def test_wrong_arm(plan, tmp_path):
 
 
 def test_rate_mismatch(plan):
-    refused(run_rt(plan, "--check", "--rate", "500"), "sample period")
+    refused(run_rt(plan, "--check", "--rate", "500"), "checked for a 1000 us tick, the runtime ticks every 2000 us")
 
 
 def test_bad_arm_config_and_arguments(plan, tmp_path):
@@ -188,26 +211,36 @@ def test_tick_budgets(plan, tmp_path):
 
 
 def test_three_crank_turns_from_rest_to_rest(tmp_path):
-    """pcc-plan global --turns 3 --ramp 2 on the periodic crank task (4 s a turn): 3 x 4 + 2 =
-    14 s, at rest at both ends and back where it started; pcc-rt takes it for the horizontal arm
-    and plays the start ramp into full speed."""
+    """pcc-plan global --turns 3 --ramp 2 on the periodic crank task (4 s a turn): one pass of
+    knots, played 3 x 4 + 2 = 14 s, at rest at both ends and back where it started; pcc-rt takes
+    it for the horizontal arm and plays the start ramp into full speed."""
     out, summary = tmp_path / "crank.lcm", tmp_path / "crank.json"
     subprocess.run([PLAN, "global", ROOT / "tasks" / "crank_3r_gamma2.yaml", "--turns", "3", "--ramp", "2",
                     "--out", out, "--summary", summary], check=True, capture_output=True)
     plan = json.loads(summary.read_text())["plan"]
-    assert (plan["samples"], plan["duration_s"], plan["turns"], plan["ramp_s"]) == (14001, 14.0, 3, 2.0)
+    assert (plan["periodic"], plan["duration_s"], plan["turns"], plan["ramp_s"]) == (True, 14.0, 3, 2.0)
+    assert plan["bytes"] == out.stat().st_size <= 65536  # a pass of knots, whatever the turns
     events = read_events(out)
-    assert len(events) == 1 + 14001
-    # sample: LCM fingerprint, index, utime, t, q[16], q_dot[16]
-    samples = [struct.unpack_from(">qqd16d16d", data, 8) for _, data in events[1:]]
-    t = [s[2] for s in samples]
-    assert t[0] == 0.0 and t[-1] == 1.0 and min(t) >= 0.0 and max(t) <= 1.0
-    first, last = samples[0], samples[-1]
-    assert max(map(abs, first[19:35] + last[19:35])) == 0.0
-    assert max(abs(a - b) for a, b in zip(first[3:19], last[3:19])) < 1e-9
+    assert len(events) == 1 + plan["knots"]
+    # knot: LCM fingerprint, index, s, n_v; one pass: s from 0 to 1
+    s = [struct.unpack_from(">qdh", data, 8)[1] for _, data in events[1:]]
+    assert s[0] == 0.0 and s[-1] == 1.0 and all(a < b for a, b in zip(s, s[1:]))
     arm = ROOT / "arms" / "anthropomorphic_3r_horizontal.yaml"
     res = run_rt(out, "--check", arm=arm)
     assert res.returncode == 0, res.stderr
+    assert f"ok: {plan['knots']} knots, periodic, 3 passes of 4 s, ramps 2 s, 14001 ticks at 1000 us" in res.stdout
+    samples = lcmlog.plan_samples(out, arm, BUILD)
+    assert len(samples) == 14001
+    t = [r.t for r in samples]
+    assert t[0] == 0.0 and t[-1] == 1.0 and min(t) >= 0.0 and max(t) <= 1.0
+    assert (samples[0].s, samples[-1].s) == (0.0, 3.0)
+    first, last = samples[0], samples[-1]
+    assert max(map(abs, first.q_dot + last.q_dot + first.x_dot + last.x_dot)) == 0.0
+    assert max(abs(a - b) for a, b in zip(first.q, last.q)) < 1e-9
+    # at full speed every pass plays the same knots: t = 0.25 of the second and third pass
+    a, b = samples[6000], samples[10000]
+    assert (a.t, b.t) == (0.25, 0.25)
+    assert max(abs(u - v) for u, v in zip(a.q + a.q_dot, b.q + b.q_dot)) < 1e-12
     res = run_rt(out, "--loopback", "--ticks", "2500", arm=arm)
     assert res.returncode == 0, res.stderr
     stats = dict(zip(res.stdout.split()[1::2], res.stdout.split()[2::2]))

@@ -21,11 +21,17 @@ def rows(path):
 
 
 def rt_line(path):
-    text = open(path).read()
-    m = re.search(r"ticks (\d+) state (\w+) plan_index (\d+) task_error (\S+)", text)
-    if not m:
+    """The end line of pcc-rt: its "key value" pairs, by name (the line grows fields)."""
+    line = next((l for l in open(path) if l.startswith("pcc-rt: ticks ")), None)
+    if line is None:
         raise SystemExit(f"demo_experiments: {path}: no pcc-rt summary line")
-    return {"ticks": int(m[1]), "state": m[2], "plan_index": int(m[3]), "task_error": float(m[4])}
+    words = line.split()[1:]
+    pairs = dict(zip(words[::2], words[1::2]))
+    try:
+        return {"ticks": int(pairs["ticks"]), "state": pairs["state"], "plan_index": int(pairs["plan_index"]),
+                "task_error": float(pairs["task_error"])}
+    except (KeyError, ValueError):
+        raise SystemExit(f"demo_experiments: {path}: malformed pcc-rt summary line: {line.strip()}") from None
 
 
 def jacobian(lengths, q):

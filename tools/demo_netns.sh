@@ -45,8 +45,9 @@ run() {
   cat "$out/$name.rt" "$out/$name.sim" >&2
 }
 
-crank_samples=$(sed -n 's/.*ok: \([0-9]*\) samples.*/\1/p' "$out/crank_plan.check")
-block_samples=$(sed -n 's/.*ok: \([0-9]*\) samples.*/\1/p' "$out/block_plan.check")
+# the plans' ticks, from pcc-rt --check
+crank_samples=$(sed -n 's/.* \([0-9]*\) ticks at .*/\1/p' "$out/crank_plan.check")
+block_samples=$(sed -n 's/.* \([0-9]*\) ticks at .*/\1/p' "$out/block_plan.check")
 crank_task=$root/tasks/crank_3r_gamma2.yaml
 block_task=$root/tasks/block_3r.yaml
 horizontal=$root/arms/anthropomorphic_3r_horizontal.yaml

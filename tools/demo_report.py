@@ -3,11 +3,12 @@
 probes against the plan, command limits and, from a second log, the hold after a link loss.
 
 usage: demo_report.py [DIR] --log RUN.lcm --plan PLAN.lcm --arm ARM.yaml [--link-loss-log LOSS.lcm]
-                      --out-dir OUT
+                      [--turns N] --out-dir OUT
 With DIR, the inputs default to DIR/run.lcm, DIR/plan.lcm, DIR/arm.yaml, DIR/link_loss.lcm (if it
-exists) and the output to DIR. Writes OUT/report.json and OUT/ee_path.png, OUT/actuator_cmd.png,
-OUT/timing.png, each through a temporary file and a rename; report.json last. Definitions of the
-keys: docs/demo_report.md.
+exists) and the output to DIR. The plan at each tick is the one the runtime plays (pcc-rt
+--plan-samples of the build directory). Writes OUT/report.json and OUT/ee_path.png,
+OUT/actuator_cmd.png, OUT/timing.png, each through a temporary file and a rename; report.json
+last. Definitions of the keys: docs/demo_report.md.
 """
 import argparse
 import json
@@ -29,7 +30,7 @@ CHANNELS = {
     "PCC_TASK_OFFSET": "task_offset_t",
 }
 # pcc_sup_reason_t (firmware/rt/pcc_supervisor.h)
-REASONS = {0: "none", 1: "stale", 2: "bad_frame", 3: "tick", 4: "hold_timeout"}
+REASONS = {0: "none", 1: "stale", 2: "bad_frame", 3: "tick", 4: "hold_timeout", 5: "plan_dry"}
 PLOTS = ("ee_path.png", "actuator_cmd.png", "timing.png")
 
 
@@ -110,8 +111,8 @@ def read_run_log(path, pcc):
 
 
 def target_index(status, last, run_state):
-    """The plan sample whose q the tick's command targets: a RUN tick using sample k steps q_cmd
-    to sample k + 1 (docs/runtime.md, one tick); INIT, HOLD and FAULT keep the reached one."""
+    """The plan tick whose q the tick's command targets: a RUN tick using plan tick k steps q_cmd
+    to plan tick k + 1 (docs/runtime.md, one tick); INIT, HOLD and FAULT keep the reached one."""
     k = status.plan_index
     return k + 1 if status.state == run_state and k < last else k
 
@@ -184,6 +185,8 @@ def analyse_run(events, counts, header, samples, arm, status_t):
         # SNS task scaling: ticks whose task the rate and joint limits did not admit in full
         "scaled_ticks": statuses[-1].scaled_ticks,
         "task_scale_min": min(s.task_scale for s in statuses),
+        # the commanded path against the plan's task reference, while it plays
+        "rt_task_error_max": max((s.task_error for s in statuses if s.state == run_state), default=None),
     })
 
     # commands against the actuator limits, and their reference against the targeted plan sample
@@ -389,22 +392,39 @@ def plot_all(out_dir, header, samples, arm, data, tmp_paths):
     save(fig, "timing.png")
 
 
-def build_report(args):
-    pcc = lcmlog.load_types(args.build)
-    arm = load_arm(args.arm)
+def read_plan(args, pcc, arm):
+    """(header, [PlanSample] per tick): the plan file's format checks and its arm here, so a bad
+    file is named in lcmlog's words; then the ticks as pcc-rt plays them."""
     try:
-        header, samples = lcmlog.read_plan(args.plan, pcc)
+        header, _ = lcmlog.read_plan(args.plan, pcc)
     except lcmlog.LcmLogError as e:
         raise ReportError(str(e)) from None
     plan_arm = lcmlog.c_string(header.arm_name)
     if plan_arm != arm[0] or header.n_joints != arm[1]:
         raise ReportError(f"{args.plan}: plan for arm '{plan_arm}' with {header.n_joints} joints, "
                           f"{args.arm} is '{arm[0]}' with {arm[1]}")
+    try:
+        samples = lcmlog.plan_samples(args.plan, args.arm, args.build, args.turns, header)
+    except lcmlog.LcmLogError as e:
+        raise ReportError(str(e)) from None
+    return header, samples
+
+
+def plan_summary(args, header):
+    """The plan's dimensions, size and passes played (the report's key plan)."""
+    return {"arm": lcmlog.c_string(header.arm_name), "n_q": header.n_q, "m_x": header.m_x,
+            "dt_us": header.dt_us, "knot_count": header.knot_count, "bytes": os.path.getsize(args.plan),
+            "periodic": bool(header.periodic), "turns": args.turns or header.turns}
+
+
+def build_report(args):
+    pcc = lcmlog.load_types(args.build)
+    arm = load_arm(args.arm)
+    header, samples = read_plan(args, pcc, arm)
     events, counts = read_run_log(args.log, pcc)
     report = {"inputs": {"log": args.log, "plan": args.plan, "arm": args.arm,
                          "link_loss_log": args.link_loss_log},
-              "plan": {"arm": plan_arm, "n_q": header.n_q, "m_x": header.m_x, "dt_us": header.dt_us,
-                       "sample_count": header.sample_count}}
+              "plan": plan_summary(args, header)}
     rep, data = analyse_run(events, counts, header, samples, arm, pcc.rt_status_t)
     report.update(rep)
     report["hold_ticks_after_link_loss"], report["link_loss"] = None, None
@@ -422,6 +442,8 @@ def main(argv=None):
     ap.add_argument("--plan", help="plan file the runtime played (pcc-plan --out)")
     ap.add_argument("--arm", help="the runtime's arm file (YAML, docs/arm_format.md)")
     ap.add_argument("--link-loss-log", help="LCM log of a run whose plant stopped mid-way")
+    ap.add_argument("--turns", type=int, help="passes of a periodic plan the runtime played, if not "
+                    "the plan's own (pcc-rt --turns)")
     ap.add_argument("--out-dir", help="directory for report.json and the plots")
     ap.add_argument("--build", help="build directory with the generated message types "
                     "(default: $PCC_BUILD_DIR, else build/)")

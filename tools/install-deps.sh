@@ -5,7 +5,8 @@
 # qemu-system-x86 and busybox-static are for the vcan guest (`make vcan-rehearsal`, docs/vcan.md),
 # which also fetches Debian's kernel package with apt-get download when it first runs; clang and
 # libclang-rt-dev (libFuzzer, ASan, UBSan) build the fuzz targets (docs/fuzzing.md); cppcheck
-# runs the MISRA C 2012 check of the firmware (tools/misra.sh, firmware/MISRA.md).
+# runs the MISRA C 2012 check of the firmware (tools/misra.sh, firmware/MISRA.md); rt-tests'
+# cyclictest measures the machine's wake-up latency beside the soak (tools/soak.sh).
 # Idempotent and quick when nothing is missing; make, make test and make demo call it.
 set -eu
 cd "$(dirname "$0")/.."
@@ -13,7 +14,7 @@ cd "$(dirname "$0")/.."
 DEBS="build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev libcgal-dev
 liblcm-dev liblcm-bin libglib2.0-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev can-utils
 valgrind gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm qemu-system-x86
-busybox-static clang libclang-rt-dev cppcheck"
+busybox-static clang libclang-rt-dev cppcheck rt-tests"
 
 missing=""
 for p in $DEBS; do

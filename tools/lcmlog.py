@@ -5,7 +5,8 @@ message types lcm-gen -p generates at build time (BUILD/lcm_types/python, packag
 What LCM leaves to us: its reader skips junk to the next sync word and stops quietly (or with a
 line of its own on stderr) at a damaged event, so the framing is checked here and the damage
 named in one line; a message must be exactly one of its type; and the plan file's checks
-(docs/plan_format.md): header first, samples in order, count and CRC as the header says.
+(docs/plan_format.md): header first, knots in order each with its own CRC, count and CRC over
+all knots as the header says. The plan at every tick is pcc-rt's to compute (plan_samples).
 
 usage: lcmlog.py LOG [--build DIR] [--channel NAME] [--summary]
 """
@@ -16,6 +17,7 @@ import json
 import math
 import os
 import struct
+import subprocess
 import sys
 import tempfile
 import zlib
@@ -246,11 +248,8 @@ def c_string(values):
     return raw.split(b"\0", 1)[0].decode("ascii", "replace")
 
 
-def read_plan(path, pcc=None):
-    """A plan file (docs/plan_format.md): (header, [samples]) after the format's checks."""
-    pcc = pcc or load_types()
-    head_t, sample_t = pcc.plan_header_t, pcc.plan_sample_t
-    events = read_log(path)
+def _read_header(path, events, head_t):
+    """The plan's first event as its header: on PCC_PLAN_HEADER, of the format version we read."""
     if not events:
         raise LcmLogError(f"{path}: empty, no plan header")
     if events[0].channel != "PCC_PLAN_HEADER":
@@ -261,25 +260,124 @@ def read_plan(path, pcc=None):
         raise LcmLogError(f"{path}: header: {e}") from None
     if header.format_version != head_t.FORMAT_VERSION:
         raise LcmLogError(f"{path}: format version {header.format_version}, expected {head_t.FORMAT_VERSION}")
-    samples, crc = [], 0
+    return header
+
+
+def _read_knot(path, k, ev, knot_t, n_v):
+    """Event ev as knot k: its own CRC first (a damaged knot says so, whatever field the damage
+    hit), then its index and size."""
+    if ev.channel != "PCC_PLAN_KNOT":
+        raise LcmLogError(f"{path}: event {ev.eventnum} on {ev.channel}, expected PCC_PLAN_KNOT")
+    try:
+        knot = decode(knot_t, ev.data)
+    except LcmLogError as e:
+        raise LcmLogError(f"{path}: knot {k}: {e}") from None
+    # the CRC covers the encoding before its own 4 bytes, the fingerprint included
+    if zlib.crc32(ev.data[:-4]) != knot.crc32 & 0xFFFFFFFF:
+        raise LcmLogError(f"{path}: knot {k}: its CRC does not match (damaged)")
+    if knot.index != k:
+        raise LcmLogError(f"{path}: gap: knot {knot.index} where {k} was due")
+    if knot.n_v != n_v:
+        raise LcmLogError(f"{path}: knot {k}: {knot.n_v} values, expected {n_v} (3 (n_q + m_x))")
+    return knot
+
+
+def read_plan(path, pcc=None):
+    """A plan file (docs/plan_format.md): (header, [knots]) after the format's checks: header
+    first, format version, then only knots, each with its own CRC, indices without gap, s from
+    0 strictly increasing to s_end, the count and the CRC over all knots as the header says."""
+    pcc = pcc or load_types()
+    events = read_log(path)
+    header = _read_header(path, events, pcc.plan_header_t)
+    n_v = 3 * (header.n_q + header.m_x)
+    knots, crc, s_prev = [], 0, None
     for k, ev in enumerate(events[1:]):
-        if ev.channel != "PCC_PLAN_SAMPLE":
-            raise LcmLogError(f"{path}: event {ev.eventnum} on {ev.channel}, expected PCC_PLAN_SAMPLE")
-        try:
-            s = decode(sample_t, ev.data)
-        except LcmLogError as e:
-            raise LcmLogError(f"{path}: sample {k}: {e}") from None
-        if s.index != k or s.utime != k * header.dt_us:
-            raise LcmLogError(f"{path}: sample {k} has index {s.index} and utime {s.utime}, "
-                              f"expected {k} and {k * header.dt_us}")
+        knot = _read_knot(path, k, ev, pcc.plan_knot_t, n_v)
+        last = k == header.knot_count - 1
+        if (k == 0 and knot.s != 0.0) or (k > 0 and not knot.s > s_prev) or (last and knot.s != header.s_end):
+            raise LcmLogError(f"{path}: knot {k} at s = {knot.s!r}: expected 0 first, increasing, "
+                              f"{header.s_end!r} last")
         crc = zlib.crc32(ev.data, crc)
-        samples.append(s)
-    if len(samples) != header.sample_count:
-        raise LcmLogError(f"{path}: {len(samples)} samples, the header says {header.sample_count}")
-    if crc != header.samples_crc32 & 0xFFFFFFFF:
-        raise LcmLogError(f"{path}: CRC of the samples is {crc:08x}, the header says "
-                          f"{header.samples_crc32 & 0xFFFFFFFF:08x}")
-    return header, samples
+        s_prev = knot.s
+        knots.append(knot)
+    if len(knots) != header.knot_count:
+        raise LcmLogError(f"{path}: {len(knots)} knots, the header says {header.knot_count}")
+    if crc != header.knots_crc32 & 0xFFFFFFFF:
+        raise LcmLogError(f"{path}: CRC of the knots is {crc:08x}, the header says "
+                          f"{header.knots_crc32 & 0xFFFFFFFF:08x}")
+    return header, knots
+
+
+def knot_values(header, knot):
+    """A knot's v unpacked with the plan's n_q and m_x: (q, dq/ds, d2q/ds2, x, dx/ds, d2x/ds2)."""
+    n, m, v = header.n_q, header.m_x, list(knot.v)
+    return tuple(v[i * n:(i + 1) * n] for i in range(3)) + tuple(v[3 * n + i * m:3 * n + (i + 1) * m]
+                                                              for i in range(3))
+
+
+class PlanSample:
+    """The plan at one runtime tick, as pcc-rt plays it (pcc-rt --plan-samples): tick, tau (s),
+    s (passes), t (in the pass), and tuples q, q_dot, q_ddot (n_q), x, x_dot (m_x), phi = h(q)."""
+    __slots__ = ("tick", "tau", "s", "t", "q", "q_dot", "q_ddot", "x", "x_dot", "phi")
+
+    def __init__(self, **values):
+        for k, v in values.items():
+            setattr(self, k, v)
+
+
+# --plan-samples' column groups: prefix of the column name -> PlanSample field
+_SAMPLE_GROUPS = (("q_", "q"), ("qd_", "q_dot"), ("qdd_", "q_ddot"), ("x_", "x"), ("xd_", "x_dot"),
+                  ("phi_", "phi"))
+
+
+def _sample_columns(names):
+    """{field: [column indices]} of the CSV header pcc-rt writes."""
+    cols = {f: [i for i, c in enumerate(names) if c.startswith(prefix)] for prefix, f in _SAMPLE_GROUPS}
+    cols.update({f: names.index(f) for f in ("tick", "tau", "s", "t")})
+    return cols
+
+
+def _parse_samples(path):
+    """PlanSample per line of a --plan-samples CSV."""
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+        cols = _sample_columns(names)
+        out = []
+        for line in f:
+            v = [float(x) for x in line.split(",")]
+            fields = {g: tuple(v[i] for i in idx) for g, idx in cols.items() if isinstance(idx, list)}
+            out.append(PlanSample(tick=int(v[cols["tick"]]), tau=v[cols["tau"]], s=v[cols["s"]],
+                                  t=v[cols["t"]], **fields))
+    return out
+
+
+def plan_samples(path, arm, build=None, turns=None, header=None):
+    """The plan at every tick as the runtime plays it: [PlanSample], from `pcc-rt --plan PATH
+    --arm ARM --plan-samples` of the build directory (the time law and the Hermite interpolant are
+    the runtime's own, not redone here). turns: passes of a periodic plan (default the plan's).
+    header: the plan's, if already read (else read_plan reads it, for its format checks and the
+    tick). A refusal of pcc-rt is an LcmLogError with its line."""
+    if header is None:
+        header, _ = read_plan(path, load_types(build))
+    rt = os.path.join(build_dir(build), "bin", "pcc-rt")
+    if not os.access(rt, os.X_OK):
+        raise LcmLogError(f"{rt}: not built (build the project first: make)")
+    with tempfile.TemporaryDirectory(prefix="pcc_plan_samples.") as d:
+        out = os.path.join(d, "samples.csv")
+        # the feedforward does not change the plan; static keeps pcc-rt's warning about a
+        # moving start (dynamic feedforward only) off stderr
+        cmd = [rt, "--plan", str(path), "--arm", str(arm), "--rate", repr(1e6 / header.dt_us),
+               "--feedforward", "static", "--plan-samples", out]
+        if turns is not None:
+            cmd += ["--turns", str(turns)]
+        try:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            raise LcmLogError(f"{rt}: cannot run ({e})") from None
+        if p.returncode != 0:
+            lines = p.stderr.strip().splitlines()
+            raise LcmLogError(lines[-1] if lines else f"pcc-rt: exit status {p.returncode}, no message")
+        return _parse_samples(out)
 
 
 def _jsonable(v):

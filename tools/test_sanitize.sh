@@ -11,6 +11,8 @@
 #   firmware_arm, firmware_qemu  the Cortex-M cross builds, not host programs
 #   rt.tick_no_heap   interposes malloc/free, which ASan owns
 #   firmware.misra    cppcheck on the sources: nothing built here runs
+#   soak.*            the soak's checks (flat resident memory over a minute) are of the
+#                     optimized runtime; ASan's quarantine grows the heap that LCM uses
 # and PCC_SANITIZE_SKIP (a ctest -E regex, default none) leaves out more; .ci/run uses it.
 # and two pytest tests: test_tick_budgets in cli.runtime (valgrind cannot run an ASan binary,
 # and the compute-time budgets are for the optimized build) and
@@ -26,7 +28,7 @@
 # comes from the code fails all three runs.
 set -eu
 src=$1 dir=$2 jobs=${3:-2}
-exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|firmware_(arm|qemu)$|rt\.tick_no_heap$|firmware\.misra$)'}
+exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|soak\.|firmware_(arm|qemu)$|rt\.tick_no_heap$|firmware\.misra$)'}
 mkdir -p "$(dirname "$dir")"
 start=$(date +%s)
 if [ ! -f "$dir/build.ninja" ]; then

@@ -1,8 +1,8 @@
 # Cross build for a Cortex-M4F (make firmware-arm; toolchain cmake/arm-none-eabi.cmake): the
 # model core and the freestanding runtime modules of firmware/rt/ (tick, supervisor, plan store
-# and plan stream with their LCM decoders, the runtime loop with the loopback transport; not
-# firmware/rt/host/), each object's size, and a test image that links the tick path without a
-# heap.
+# with its knot decoder, plan player, plan stream, the runtime loop with the loopback transport;
+# not firmware/rt/host/), each object's size, and a test image that links the tick path without
+# a heap.
 cmake_minimum_required(VERSION 3.16)
 project(pcc_arm LANGUAGES C)
 
@@ -10,8 +10,9 @@ set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
-# root, gen_dir and the message types the plan store (pcc.plan_header_t, pcc.plan_sample_t),
-# the runtime loop and the loopback transport decode and encode
+# root, gen_dir and the message types the plan store (pcc.plan_header_t; of pcc.plan_knot_t
+# only its fingerprint, the knots are decoded by hand), the runtime loop and the loopback
+# transport decode and encode
 include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/PccArmLcmGen.cmake)
 
 # The flags of pcc_freestanding_check (cmake/PccFreestanding.cmake) and the core's warnings;
@@ -20,8 +21,8 @@ set(PCC_ARM_FLAGS -O2 -ffreestanding -fno-builtin -fno-stack-protector -fno-comm
   -ffunction-sections -fdata-sections -Wall -Wextra -Werror -Wshadow -Wconversion
   -Wno-sign-conversion -fstack-usage -fcallgraph-info=su)
 file(GLOB core_sources CONFIGURE_DEPENDS ${root}/firmware/core/*.c)
-set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_stream.c
-  pcc_runtime.c pcc_transport_loop.c)
+set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_player.c
+  pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 list(TRANSFORM rt_sources PREPEND ${root}/firmware/rt/)
 
 add_library(pcc_core_arm OBJECT ${core_sources})
@@ -42,8 +43,8 @@ target_include_directories(pcc_lcm_arm PUBLIC ${gen_dir})
 target_compile_options(pcc_lcm_arm PRIVATE -O2 -ffreestanding -fno-builtin -fno-common
   -ffunction-sections -fdata-sections -w -fstack-usage -fcallgraph-info=su)
 
-# Test image: N ticks of supervisor + tick on a static plan in a static pool; linking it
-# catches every unresolved symbol.
+# Test image: N ticks of supervisor, plan player and tick on a static plan in a static pool;
+# linking it catches every unresolved symbol.
 add_executable(pcc_arm_image.elf image_main.c pcc_arm_snprintf.c $<TARGET_OBJECTS:pcc_core_arm>
   $<TARGET_OBJECTS:pcc_rt_arm> $<TARGET_OBJECTS:pcc_lcm_arm>)
 target_include_directories(pcc_arm_image.elf PRIVATE ${root}/firmware/core ${root}/firmware/rt
@@ -71,7 +72,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_custom_target(stack_usage ALL
   COMMAND ${Python3_EXECUTABLE} ${root}/tools/stack_usage.py --budget 16384 --root pcc_tick_process
           --root pcc_supervisor_process --root pcc_runtime_process
-          --indirect pcc_runtime_process=loop_poll,loop_send --indirect loop_poll=pcc_runtime_deliver
+          --indirect pcc_runtime_process=loop_poll,loop_send --indirect send_command=loop_send
+          --indirect loop_poll=pcc_runtime_deliver
           ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/pcc_core_arm.dir
           ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/pcc_rt_arm.dir
           ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/pcc_lcm_arm.dir

@@ -1,9 +1,10 @@
 /* Test image for the Cortex-M4F cross build: a static plan (the 3R-VSA arm of
- * arms/anthropomorphic_3r.yaml held at one configuration) is encoded as the LCM
- * plan messages, loaded into the plan store in a static pool, and PCC_ARM_TICKS ticks of the
- * supervisor and the tick run on it. No heap, no I/O, no clock: the result goes to a volatile
- * so nothing is optimized away. pcc_reset is the entry; the image is linked to be measured
- * and to catch unresolved symbols, not flashed (no vector table, no clock or FPU set-up). */
+ * arms/anthropomorphic_3r.yaml held at one configuration for 0.2 s) is encoded as the LCM
+ * plan messages (a header and N_KNOTS knots), loaded into the plan store in a static pool, and
+ * PCC_ARM_TICKS ticks of the supervisor, the plan player and the tick run on it. No heap, no
+ * I/O, no clock: the result goes to a volatile so nothing is optimized away. pcc_reset is the
+ * entry; the image is linked to be measured and to catch unresolved symbols, not flashed (no
+ * vector table, no clock or FPU set-up). */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -11,7 +12,8 @@
 #include "pcc_compliance.h"
 #include "pcc_crc32.h"
 #include "pcc_plan_header_t.h"
-#include "pcc_plan_sample_t.h"
+#include "pcc_plan_knot_t.h"
+#include "pcc_plan_player.h"
 #include "pcc_plan_store.h"
 #include "pcc_supervisor.h"
 #include "pcc_tick.h"
@@ -21,14 +23,16 @@
 #define PCC_ARM_TICKS 200
 #endif
 
-enum { N_JOINTS = 3, N_Q = 2 * N_JOINTS, M_P = 2, M_X = 5, N_SAMPLES = 64, DT_US = 1000 };
-enum { POOL_LEN = N_SAMPLES * (1 + 2 * N_Q + 2 * M_X) };
+enum { N_JOINTS = 3, N_Q = 2 * N_JOINTS, M_P = 2, M_X = 5, N_KNOTS = 4, DT_US = 1000 };
+enum { N_V = 3 * (N_Q + M_X), POOL_LEN = N_KNOTS * (1 + N_V) };
 
 static const char k_arm_name[] = "anthropomorphic-3r";
+static const double k_pass_s = 0.2;
 static double g_pool[POOL_LEN];
 static uint8_t g_buf[1024];
 static pcc_arm_t g_arm;
 static pcc_plan_store_t g_plan;
+static pcc_plan_player_t g_player;
 static pcc_tick_t g_tick;
 static pcc_supervisor_t g_sup;
 volatile int32_t g_result;
@@ -54,25 +58,26 @@ static void arm_setup(pcc_arm_t *arm) {
   arm->gravity_dir_W[1] = -1.0;
 }
 
-/* Sample k of the static plan: q fixed, x = f(q), no motion. */
-static int sample_encode(int64_t k, const double *q, const double *x) {
-  pcc_plan_sample_t s;
-  memset(&s, 0, sizeof s);
-  s.index = k;
-  s.utime = k * DT_US;
-  s.t = (double)k / (double)(N_SAMPLES - 1);
-  for (int i = 0; i < N_Q; ++i) s.q[i] = q[i];
-  for (int i = 0; i < M_X; ++i) s.x[i] = x[i];
-  return pcc_plan_sample_t_encode(g_buf, 0, (int)sizeof g_buf, &s);
+/* Knot i of the static plan: q fixed, x = f(q), every derivative zero; its own CRC last. */
+static int knot_encode(int64_t i, const double *q, const double *x) {
+  double v[N_V];
+  memset(v, 0, sizeof v);
+  for (int j = 0; j < N_Q; ++j) v[j] = q[j];
+  for (int j = 0; j < M_X; ++j) v[3 * N_Q + j] = x[j];
+  pcc_plan_knot_t k;
+  memset(&k, 0, sizeof k);
+  k.index = i;
+  k.s = (double)i / (double)(N_KNOTS - 1);
+  k.n_v = N_V;
+  k.v = v;
+  const int len = pcc_plan_knot_t_encode(g_buf, 0, (int)sizeof g_buf, &k);
+  if (len < 4) return -1;
+  const uint32_t crc = pcc_crc32_update(0, g_buf, (size_t)len - 4u);
+  for (int b = 0; b < 4; ++b) g_buf[len - 4 + b] = (uint8_t)(crc >> (24 - 8 * b));
+  return len;
 }
 
-static int plan_load(const double *q, const double *x) {
-  uint32_t crc = 0;
-  for (int64_t k = 0; k < N_SAMPLES; ++k) {
-    const int len = sample_encode(k, q, x);
-    if (len < 0) return PCC_RT_ERR_DECODE;
-    crc = pcc_crc32_update(crc, g_buf, (size_t)len);
-  }
+static int header_encode(uint32_t knots_crc) {
   pcc_plan_header_t h;
   memset(&h, 0, sizeof h);
   h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
@@ -83,20 +88,34 @@ static int plan_load(const double *q, const double *x) {
   h.n_q = N_Q;
   h.m_x = M_X;
   h.dt_us = DT_US;
-  h.sample_count = N_SAMPLES;
-  h.duration_s = (double)(N_SAMPLES - 1) * DT_US * 1e-6;
+  h.knot_count = N_KNOTS;
+  h.s_end = 1.0;
+  h.turns = 1;
+  h.pass_s = k_pass_s;
+  h.duration_s = k_pass_s;
   h.homotopy_class = -1;
-  h.samples_crc32 = (int32_t)crc;
+  h.knots_crc32 = (int32_t)knots_crc;
+  return pcc_plan_header_t_encode(g_buf, 0, (int)sizeof g_buf, &h);
+}
+
+static int plan_load(const double *q, const double *x) {
+  uint32_t crc = 0;
+  for (int64_t i = 0; i < N_KNOTS; ++i) {
+    const int len = knot_encode(i, q, x);
+    if (len < 0) return PCC_RT_ERR_DECODE;
+    crc = pcc_crc32_update(crc, g_buf, (size_t)len);
+  }
   int err = pcc_plan_store_init(&g_plan, &g_arm, k_arm_name, M_P, DT_US, g_pool, POOL_LEN);
   if (err != PCC_RT_OK) return err;
-  const int hlen = pcc_plan_header_t_encode(g_buf, 0, (int)sizeof g_buf, &h);
+  const int hlen = header_encode(crc);
   if (hlen < 0) return PCC_RT_ERR_DECODE;
   err = pcc_plan_store_header(&g_plan, g_buf, hlen);
-  for (int64_t k = 0; k < N_SAMPLES && err == PCC_RT_OK; ++k) {
-    const int len = sample_encode(k, q, x);
-    err = len < 0 ? PCC_RT_ERR_DECODE : pcc_plan_store_sample(&g_plan, g_buf, len);
+  for (int64_t i = 0; i < N_KNOTS && err == PCC_RT_OK; ++i) {
+    const int len = knot_encode(i, q, x);
+    err = len < 0 ? PCC_RT_ERR_DECODE : pcc_plan_store_knot(&g_plan, g_buf, len);
   }
-  return err == PCC_RT_OK ? pcc_plan_store_finish(&g_plan) : err;
+  if (err == PCC_RT_OK) err = pcc_plan_store_finish(&g_plan);
+  return err == PCC_RT_OK ? pcc_plan_player_init(&g_player, &g_plan, 0) : err;
 }
 
 static int run(void) {
@@ -122,7 +141,7 @@ static int run(void) {
     cfg.phi_rate[i] = 20.0;
   }
   pcc_plan_point_t p, next;
-  if (pcc_plan_store_get(&g_plan, 0, &p) != PCC_RT_OK) return 4;
+  if (pcc_plan_player_point(&g_player, 0, &p) != PCC_RT_OK) return 4;
   if (pcc_tick_init(&g_tick, &cfg, p.q) != PCC_RT_OK) return 5;
   pcc_sup_cfg_t sup_cfg;
   pcc_sup_cfg_default(&sup_cfg);
@@ -135,12 +154,18 @@ static int run(void) {
     const int state = pcc_supervisor_process(&g_sup, &in, DT_US);
     failed = 0;
     if (state != PCC_SUP_RUN) continue;
-    const int64_t last = g_plan.sample_count - 1;
-    pcc_plan_store_get(&g_plan, k, &p);
-    pcc_plan_store_get(&g_plan, k < last ? k + 1 : last, &next);
-    const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, next.q, 0, 0, 0};
+    /* as the runtime plays: the plan at this tick and the next one (held at the last) */
+    const int64_t last = g_player.last;
+    if (pcc_plan_player_point(&g_player, k < last ? k + 1 : last, &next) != PCC_RT_OK) {
+      failed = 1;
+      continue;
+    }
+    const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, next.q, 0, next.q_dot, next.q_ddot};
     failed = pcc_tick_process(&g_tick, &ref, DT_US) != PCC_RT_OK;
-    if (k < last) ++k;
+    if (k < last) {
+      p = next;
+      ++k;
+    }
   }
   g_phi0 = g_tick.phi_cmd[0];
   return g_sup.state == PCC_SUP_RUN && isfinite(g_tick.task_error) ? 0 : 7;

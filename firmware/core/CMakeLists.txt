@@ -1,7 +1,7 @@
 # The model core: C11, freestanding, no heap, no I/O, no globals.
 set(PCC_CORE_SOURCES
-  pcc_actuator.c pcc_arm.c pcc_compliance.c pcc_range_space.c pcc_crc32.c pcc_dynamics.c pcc_kinematics.c pcc_linalg.c
-  pcc_qp.c pcc_sns.c pcc_vsa.c pcc_wpinv.c)
+  pcc_actuator.c pcc_arm.c pcc_compliance.c pcc_range_space.c pcc_crc32.c pcc_dynamics.c pcc_hermite.c pcc_kinematics.c pcc_linalg.c
+  pcc_qp.c pcc_sns.c pcc_time_law.c pcc_vsa.c pcc_wpinv.c)
 add_library(pcc_core STATIC ${PCC_CORE_SOURCES})
 target_include_directories(pcc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(pcc_core PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)

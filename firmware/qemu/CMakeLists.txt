@@ -2,7 +2,8 @@
 # (tools/firmware_qemu.sh, toolchain cmake/arm-none-eabi-m7.cmake): the model core and the
 # freestanding runtime modules of firmware/rt/ (as firmware/arm/ builds them for the M4F), the
 # configuration of an arm file as C (PCC_QEMU_CONFIG_C, from pcc-rt-config-c) and a plan LCM log
-# linked in (PCC_QEMU_PLAN), played for PCC_QEMU_TICKS ticks.
+# linked in (PCC_QEMU_PLAN), its knots loaded into a pool of PCC_QEMU_POOL_DOUBLES (the script
+# sizes it: knots x (1 + 3 (n_q + m_x))) and played for PCC_QEMU_TICKS ticks.
 cmake_minimum_required(VERSION 3.16)
 project(pcc_qemu LANGUAGES C)
 
@@ -13,7 +14,7 @@ set(CMAKE_C_EXTENSIONS OFF)
 set(PCC_QEMU_CONFIG_C "" CACHE FILEPATH "the arm's configuration as C (pcc-rt-config-c)")
 set(PCC_QEMU_PLAN "" CACHE FILEPATH "the plan LCM log to link in")
 set(PCC_QEMU_TICKS 100 CACHE STRING "ticks to play")
-set(PCC_QEMU_POOL_DOUBLES 100000 CACHE STRING "plan store pool, doubles")
+set(PCC_QEMU_POOL_DOUBLES 4864 CACHE STRING "plan store pool, doubles (default: 64 knots of the largest arm)")
 if(NOT EXISTS "${PCC_QEMU_CONFIG_C}" OR NOT EXISTS "${PCC_QEMU_PLAN}")
   message(FATAL_ERROR "set PCC_QEMU_CONFIG_C and PCC_QEMU_PLAN to existing files")
 endif()
@@ -26,8 +27,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/PccArmLcmGen.cmake)
 set(PCC_QEMU_FLAGS -O2 -ffp-contract=off -fno-common -ffunction-sections -fdata-sections -Wall -Wextra
   -Werror)
 file(GLOB core_sources CONFIGURE_DEPENDS ${root}/firmware/core/*.c)
-set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_stream.c
-  pcc_runtime.c pcc_transport_loop.c)
+set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_player.c
+  pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 list(TRANSFORM rt_sources PREPEND ${root}/firmware/rt/)
 
 add_executable(pcc_qemu.elf qemu_main.c startup.c ${core_sources} ${rt_sources} ${gen_c}

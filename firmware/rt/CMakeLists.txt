@@ -1,5 +1,5 @@
 # The runtime pcc-rt (C11) on the model core, in two parts:
-#   firmware/rt/       freestanding modules, no OS: plan store, plan stream decoding, tick,
+#   firmware/rt/       freestanding modules, no OS: plan store, plan player, plan stream decoding, tick,
 #                      supervisor, runtime loop, transport ops table, loopback transport, types
 #                      (library pcc_rt_freestanding; also cross-built, firmware/arm/)
 #   firmware/rt/host/  host adapters: LCM and SocketCAN transports, plan file, plan stream over
@@ -7,7 +7,7 @@
 #                      (library pcc_rt: the freestanding modules plus these; what programs link)
 set(PCC_RT_CORE_SOURCES pcc_rt_types.c pcc_tick.c pcc_supervisor.c)
 add_library(pcc_rt_freestanding STATIC ${PCC_RT_CORE_SOURCES}
-  pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
+  pcc_plan_player.c pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 target_include_directories(pcc_rt_freestanding PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pcc_rt_freestanding PUBLIC pcc_core pcc_lcm_types m)
 target_compile_options(pcc_rt_freestanding PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)
@@ -22,7 +22,7 @@ pcc_freestanding_check(rt_tick_freestanding ${PCC_RT_CORE_SOURCES} ${core_source
 # runtime modules a tick runs through, compiled with the runtime's optimization and per-function stack
 # sizes and call graphs (-fstack-usage -fcallgraph-info=su, GCC >= 10), never sanitized.
 if(PCC_STACK_USAGE)
-  set(PCC_RT_STACK_SOURCES ${PCC_RT_CORE_SOURCES} pcc_plan_store.c pcc_runtime.c
+  set(PCC_RT_STACK_SOURCES ${PCC_RT_CORE_SOURCES} pcc_plan_player.c pcc_plan_store.c pcc_runtime.c
     pcc_transport_loop.c host/pcc_transport_can.c host/pcc_can_socket.c)
   add_library(rt_stack_usage OBJECT ${PCC_RT_STACK_SOURCES} ${core_sources}
     ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_types.c ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_e2e.c
@@ -40,14 +40,16 @@ if(PCC_STACK_USAGE)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/stack_usage.py
       --budget 16384 --root pcc_runtime_process --root pcc_tick_process
       --indirect pcc_runtime_process=loop_poll,loop_send,can_poll,can_send
+      --indirect send_command=loop_send,can_send
       --indirect loop_poll=pcc_runtime_deliver --indirect can_poll=pcc_runtime_deliver
       ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/rt_stack_usage.dir
       ${CMAKE_BINARY_DIR}/lcm_types/CMakeFiles/pcc_lcm_stack_usage.dir)
   set_tests_properties(firmware.stack_usage PROPERTIES TIMEOUT 60)
 endif()
 
-# Tests. The plan is made at test time by pcc-plan from the shipped block task, shortened to
-# 2 s (2001 ticks at 1 kHz), so no binary fixture is committed.
+# Tests. The plans are made at test time by pcc-plan, so no binary fixture is committed: the
+# shipped block task shortened to 2 s (2001 ticks at 1 kHz), a periodic turn of the crank with
+# 1 s ramps, and 30 minutes of the crank (450 passes, 2 s ramps) unrolled for the streaming test.
 set(rt_fixture_dir ${CMAKE_BINARY_DIR}/rt_fixtures)
 file(READ ${CMAKE_SOURCE_DIR}/tasks/block_3r.yaml block_task)
 string(REPLACE "execution: {duration_s: 10, rate_hz: 1000}" "execution: {duration_s: 2, rate_hz: 1000}"
@@ -55,15 +57,23 @@ string(REPLACE "execution: {duration_s: 10, rate_hz: 1000}" "execution: {duratio
 file(WRITE ${rt_fixture_dir}/block_3r_2s.yaml "${block_task_2s}")
 set(rt_plan ${rt_fixture_dir}/block_3r_2s.lcm)
 set(rt_arm ${CMAKE_SOURCE_DIR}/arms/anthropomorphic_3r.yaml)
+set(rt_crank_plan ${rt_fixture_dir}/crank_turn.lcm)
+set(rt_long_plan ${rt_fixture_dir}/crank_30min.lcm)
+set(rt_crank_arm ${CMAKE_SOURCE_DIR}/arms/anthropomorphic_3r_horizontal.yaml)
 add_test(NAME rt.make_plan
-  COMMAND pcc-plan instantaneous ${rt_fixture_dir}/block_3r_2s.yaml --out ${rt_plan})
-set_tests_properties(rt.make_plan PROPERTIES FIXTURES_SETUP rt_plan)
+  COMMAND sh -c "\"$1\" instantaneous \"$2\" --out \"$3\" && \
+    \"$1\" global \"$4\" --ramp 1 --out \"$5\" && \
+    \"$1\" global \"$4\" --turns 450 --ramp 2 --unroll --out \"$6\"" sh $<TARGET_FILE:pcc-plan>
+    ${rt_fixture_dir}/block_3r_2s.yaml ${rt_plan} ${CMAKE_SOURCE_DIR}/tasks/crank_3r_gamma2.yaml ${rt_crank_plan}
+    ${rt_long_plan})
+set_tests_properties(rt.make_plan PROPERTIES FIXTURES_SETUP rt_plan TIMEOUT 120)
 
 file(GLOB rt_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cc)
 add_executable(rt_tests ${rt_tests})
 target_link_libraries(rt_tests PRIVATE pcc_rt GTest::gtest_main)
 target_compile_options(rt_tests PRIVATE ${PCC_WARNINGS})
-target_compile_definitions(rt_tests PRIVATE PCC_RT_PLAN="${rt_plan}" PCC_RT_ARM_CONFIG="${rt_arm}")
+target_compile_definitions(rt_tests PRIVATE PCC_RT_PLAN="${rt_plan}" PCC_RT_ARM_CONFIG="${rt_arm}"
+  PCC_RT_CRANK_PLAN="${rt_crank_plan}" PCC_RT_LONG_PLAN="${rt_long_plan}" PCC_RT_CRANK_ARM="${rt_crank_arm}")
 gtest_discover_tests(rt_tests TEST_PREFIX "rt." DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED rt_plan)
 
@@ -79,6 +89,13 @@ add_test(NAME rt.plan_stream_in_netns
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/plan_stream_netns_test.sh ${CMAKE_BINARY_DIR}/bin
     ${rt_plan} ${rt_arm} ${CMAKE_BINARY_DIR}/rt_plan_stream ${CMAKE_SOURCE_DIR})
 set_tests_properties(rt.plan_stream_in_netns PROPERTIES FIXTURES_REQUIRED rt_plan SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# Thirty crank turns from the periodic plan file and streamed unrolled through the 64 KiB ring,
+# 10 times faster than real time, in a network namespace.
+add_test(NAME rt.crank_30_turns_netns
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/crank_turns_netns_test.sh ${CMAKE_BINARY_DIR}/bin
+    ${CMAKE_SOURCE_DIR}/tasks/crank_3r_gamma2.yaml ${rt_crank_arm} ${CMAKE_BINARY_DIR}/rt_crank_turns ${CMAKE_SOURCE_DIR})
+set_tests_properties(rt.crank_30_turns_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # pcc-rt --can on a kernel without CAN: one line and exit 1 (skipped where the kernel has CAN).
 add_test(NAME rt.can_unavailable

@@ -8,6 +8,7 @@ int pcc_plan_stream_init(pcc_plan_stream_t *ps, pcc_plan_store_t *store) {
   memset(ps, 0, sizeof *ps);
   ps->store = store;
   if (store->arm == 0 || store->have_header) return PCC_RT_ERR_ORDER;
+  (void)pcc_plan_store_set_ring(store);
   ps->state = PCC_STREAM_WAIT_HEADER;
   return PCC_RT_OK;
 }
@@ -32,8 +33,8 @@ int pcc_plan_stream_frame(pcc_plan_stream_t *ps, const char *channel, const void
   pcc_plan_store_t *st = ps->store;
   if (strcmp(channel, PCC_CH_PLAN_HEADER) == 0) {
     if (ps->state != PCC_STREAM_WAIT_HEADER) {
-      snprintf(st->why, sizeof st->why, "plan: a second header after %lld of %lld samples",
-               (long long)st->loaded, (long long)st->sample_count);
+      snprintf(st->why, sizeof st->why, "plan: a second header after %lld of %lld knots",
+               (long long)st->loaded, (long long)st->knot_count);
       return fail(ps, PCC_RT_ERR_ORDER);
     }
     const int err = pcc_plan_store_header(st, buf, len);
@@ -42,18 +43,18 @@ int pcc_plan_stream_frame(pcc_plan_stream_t *ps, const char *channel, const void
     ps->state = PCC_STREAM_LOADING;
     return ps->state;
   }
-  if (strcmp(channel, PCC_CH_PLAN_SAMPLE) != 0) {
+  if (strcmp(channel, PCC_CH_PLAN_KNOT) != 0) {
     ps->other_frames++;
     return ps->state;
   }
   if (ps->state == PCC_STREAM_WAIT_HEADER) {
-    ps->early_samples++;
+    ps->early_knots++;
     return ps->state;
   }
-  int err = pcc_plan_store_sample(st, buf, len);
+  int err = pcc_plan_store_knot(st, buf, len);
   if (err != PCC_RT_OK) return fail(ps, err);
   ps->progress++;
-  if (st->loaded == st->sample_count) {
+  if (st->loaded == st->knot_count) {
     err = pcc_plan_store_finish(st);
     if (err != PCC_RT_OK) return fail(ps, err);
     ps->state = PCC_STREAM_COMPLETE;
@@ -79,11 +80,11 @@ int pcc_plan_stream_timeout(pcc_plan_stream_t *ps, int64_t timeout_ms) {
     snprintf(secs, sizeof secs, "%lld.%03lld", whole, ms);
   }
   if (ps->state == PCC_STREAM_WAIT_HEADER) {
-    snprintf(st->why, sizeof st->why, "no plan header within %s s (%lld samples without one ignored)",
-             secs, (long long)ps->early_samples);
+    snprintf(st->why, sizeof st->why, "no plan header within %s s (%lld knots without one ignored)",
+             secs, (long long)ps->early_knots);
   } else {
-    snprintf(st->why, sizeof st->why, "stopped at sample %lld of %lld (nothing for %s s)",
-             (long long)st->loaded, (long long)st->sample_count, secs);
+    snprintf(st->why, sizeof st->why, "stopped at knot %lld of %lld (nothing for %s s)",
+             (long long)st->loaded, (long long)st->knot_count, secs);
   }
   fail(ps, PCC_RT_ERR_TRUNCATED);
   return PCC_RT_ERR_TRUNCATED;

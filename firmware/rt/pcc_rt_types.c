@@ -9,14 +9,15 @@ const char *pcc_rt_strerror(int err) {
     case PCC_RT_ERR_VERSION: return "format version differs";
     case PCC_RT_ERR_DIMS: return "dimensions differ";
     case PCC_RT_ERR_ARM: return "arm differs";
-    case PCC_RT_ERR_RATE: return "sample period differs from the tick";
+    case PCC_RT_ERR_RATE: return "plan tick differs from the runtime tick";
     case PCC_RT_ERR_FULL: return "plan larger than the store";
-    case PCC_RT_ERR_GAP: return "gap in the samples";
+    case PCC_RT_ERR_GAP: return "gap in the knots";
     case PCC_RT_ERR_NONFINITE: return "non-finite value";
     case PCC_RT_ERR_TRUNCATED: return "truncated";
     case PCC_RT_ERR_CRC: return "CRC mismatch";
     case PCC_RT_ERR_CORE: return "model core error";
     case PCC_RT_ERR_IO: return "transport error";
+    case PCC_RT_ERR_DRY: return "streamed plan not there yet";
     default: return "unknown error";
   }
 }

@@ -16,19 +16,20 @@ extern "C" {
 typedef enum {
   PCC_RT_OK = 0,
   PCC_RT_ERR_ARG = -1,       /* NULL, dimension or value outside the documented range */
-  PCC_RT_ERR_ORDER = -2,     /* call out of order (sample before header, get before finish) */
+  PCC_RT_ERR_ORDER = -2,     /* call out of order (knot before header, play before finish) */
   PCC_RT_ERR_DECODE = -3,    /* a message does not decode as its LCM type */
   PCC_RT_ERR_VERSION = -4,   /* plan format version differs */
   PCC_RT_ERR_DIMS = -5,      /* dimensions differ from the runtime's arm */
   PCC_RT_ERR_ARM = -6,       /* arm name or arm CRC differs from the runtime's arm */
-  PCC_RT_ERR_RATE = -7,      /* plan sample period differs from the runtime tick */
+  PCC_RT_ERR_RATE = -7,      /* the plan's tick differs from the runtime tick */
   PCC_RT_ERR_FULL = -8,      /* plan larger than the store */
-  PCC_RT_ERR_GAP = -9,       /* sample index or time not the next one */
+  PCC_RT_ERR_GAP = -9,       /* knot index not the next one, or s not increasing */
   PCC_RT_ERR_NONFINITE = -10,/* NaN or inf in a value */
-  PCC_RT_ERR_TRUNCATED = -11,/* fewer samples than the header announces */
-  PCC_RT_ERR_CRC = -12,      /* CRC over the samples differs from the header */
+  PCC_RT_ERR_TRUNCATED = -11,/* fewer knots than the header announces */
+  PCC_RT_ERR_CRC = -12,      /* CRC of a knot, or over the knots, differs */
   PCC_RT_ERR_CORE = -13,     /* the model core refused (see the tick's core_err) */
-  PCC_RT_ERR_IO = -14        /* transport could not send or receive */
+  PCC_RT_ERR_IO = -14,       /* transport could not send or receive */
+  PCC_RT_ERR_DRY = -15       /* a streamed plan has not arrived as far as the tick */
 } pcc_rt_err_t;
 
 /* Short name of an error code, for one-line messages. */

@@ -8,6 +8,8 @@
 #include "pcc_rt_status_t.h"
 #include "pcc_task_offset_t.h"
 
+static const double kZero[PCC_MAX_Q] = {0};
+
 static int finite_n(const double *v, int n) {
   for (int i = 0; i < n; ++i) {
     if (!isfinite(v[i])) return 0;
@@ -15,22 +17,21 @@ static int finite_n(const double *v, int n) {
   return 1;
 }
 
-int pcc_runtime_init(pcc_runtime_t *rt, const pcc_plan_store_t *plan, const pcc_tick_cfg_t *tick_cfg,
+int pcc_runtime_init(pcc_runtime_t *rt, pcc_plan_player_t *player, const pcc_tick_cfg_t *tick_cfg,
                      const pcc_sup_cfg_t *sup_cfg, const pcc_transport_ops_t *ops, void *tctx) {
-  if (rt == 0 || plan == 0 || tick_cfg == 0 || sup_cfg == 0 || ops == 0 || ops->poll == 0 ||
-      ops->send == 0) {
+  if (rt == 0 || player == 0 || player->plan == 0 || tick_cfg == 0 || sup_cfg == 0 || ops == 0 ||
+      ops->poll == 0 || ops->send == 0) {
     return PCC_RT_ERR_ARG;
   }
   memset(rt, 0, sizeof *rt);
-  pcc_plan_point_t p0;
-  int err = pcc_plan_store_get(plan, 0, &p0);
+  int err = pcc_plan_player_point(player, 0, &rt->cur);
   if (err != PCC_RT_OK) return err;
-  err = pcc_tick_init(&rt->tick, tick_cfg, p0.q);
+  err = pcc_tick_init(&rt->tick, tick_cfg, rt->cur.q);
   if (err != PCC_RT_OK) return err;
-  if (rt->tick.n != plan->n_q || rt->tick.m != plan->m_x) return PCC_RT_ERR_DIMS;
+  if (rt->tick.n != player->plan->n_q || rt->tick.m != player->plan->m_x) return PCC_RT_ERR_DIMS;
   err = pcc_supervisor_init(&rt->sup, sup_cfg);
   if (err != PCC_RT_OK) return err;
-  rt->plan = plan;
+  rt->player = player;
   rt->ops = ops;
   rt->tctx = tctx;
   rt->last_state_seq = INT64_MIN;
@@ -103,13 +104,15 @@ static int send_command(pcc_runtime_t *rt, int state) {
   return publish(rt, PCC_CH_ACTUATOR_CMD, pcc_actuator_cmd_t_encode(rt->tx, 0, (int)sizeof rt->tx, &c));
 }
 
-static int send_status(pcc_runtime_t *rt, int state, int64_t plan_index) {
+static int send_status(pcc_runtime_t *rt, int state, int64_t plan_index, double plan_s) {
+  const pcc_plan_store_t *plan = rt->player->plan;
   const pcc_rt_status_t s = {
       .utime = rt->utime_us,
       .tick = rt->tick_count,
       .plan_index = plan_index,
+      .plan_s = plan_s,
       .state = state,
-      .reason = (int32_t)rt->sup.reason,
+      .reason = rt->dry && state == PCC_SUP_HOLD ? (int32_t)PCC_SUP_REASON_PLAN_DRY : (int32_t)rt->sup.reason,
       .compute_us = rt->compute_us,
       .compute_max_us = rt->compute_max_us,
       .late_us = rt->late_us,
@@ -121,12 +124,47 @@ static int send_status(pcc_runtime_t *rt, int state, int64_t plan_index) {
       .task_error = rt->tick.task_error,
       .stale_ticks = rt->sup.stale,
       .bad_frames = rt->bad_frames,
+      .plan_knots = (int32_t)(plan->loaded - plan->first),
+      .dry_ticks = rt->dry_ticks,
   };
   return publish(rt, PCC_CH_RT_STATUS, pcc_rt_status_t_encode(rt->tx, 0, (int)sizeof rt->tx, &s));
 }
 
+/* Whether a streamed plan that ran dry may go on: the next tick is there and, with a lead,
+ * the knots reach lead_ticks ahead or every knot arrived. */
+static int plan_ready(const pcc_runtime_t *rt) {
+  const int64_t k1 = rt->plan_index + 1;
+  if (!pcc_plan_player_covers(rt->player, k1)) return 0;
+  return rt->lead_ticks <= 0 || rt->player->plan->complete ||
+         pcc_plan_player_covers(rt->player, k1 + rt->lead_ticks);
+}
+
+/* One RUN tick: the plan at the next tick, then the tick's update; the plan advances on
+ * success. PCC_RT_ERR_DRY when a streamed plan has not arrived there. */
+static int play(pcc_runtime_t *rt, int64_t dt_us) {
+  if (rt->dry && !plan_ready(rt)) return PCC_RT_ERR_DRY;
+  pcc_plan_point_t next;
+  const int64_t last = rt->player->last, k = rt->plan_index;
+  int err = pcc_plan_player_point(rt->player, k < last ? k + 1 : last, &next);
+  if (err != PCC_RT_OK) return err;
+  rt->dry = 0;
+  /* at and past the last tick the last point is held still */
+  const pcc_plan_point_t *p = &rt->cur;
+  const int done = k >= last;
+  const pcc_tick_ref_t ref = {p->q, done ? kZero : p->q_dot, p->x, done ? kZero : p->x_dot, next.q,
+                              rt->have_offset ? rt->offset : 0, done ? kZero : next.q_dot,
+                              done ? kZero : next.q_ddot};
+  err = pcc_tick_process(&rt->tick, &ref, dt_us);
+  if (err != PCC_RT_OK) return err;
+  if (k < last) {
+    rt->cur = next;
+    rt->plan_index++;
+  }
+  return PCC_RT_OK;
+}
+
 int pcc_runtime_process(pcc_runtime_t *rt, int64_t dt_us) {
-  if (rt == 0 || rt->plan == 0 || dt_us < 1) return PCC_RT_ERR_ARG;
+  if (rt == 0 || rt->player == 0 || dt_us < 1) return PCC_RT_ERR_ARG;
   rt->fresh = 0;
   rt->bad = rt->send_failed; /* a link that refused the last send counts as a bad frame */
   const int polled = rt->ops->poll(rt->tctx, pcc_runtime_deliver, rt);
@@ -134,41 +172,27 @@ int pcc_runtime_process(pcc_runtime_t *rt, int64_t dt_us) {
   rt->bad_frames += rt->bad;
   const pcc_sup_input_t in = {rt->fresh, rt->bad, rt->tick_failed};
   rt->tick_failed = 0;
-  const int state = pcc_supervisor_process(&rt->sup, &in, dt_us);
+  int state = pcc_supervisor_process(&rt->sup, &in, dt_us);
   if (state < 0) return state;
 
-  const int64_t last = rt->plan->sample_count - 1;
-  const int64_t k = rt->plan_index < last ? rt->plan_index : last;
+  const int64_t k = rt->plan_index;
+  const double plan_s = rt->cur.s;
   if (state == PCC_SUP_RUN) {
-    pcc_plan_point_t p, p_next, p_after;
-    const int64_t k1 = k < last ? k + 1 : last, k2 = k1 < last ? k1 + 1 : last;
-    int err = pcc_plan_store_get(rt->plan, k, &p);
-    if (err == PCC_RT_OK) err = pcc_plan_store_get(rt->plan, k1, &p_next);
-    if (err == PCC_RT_OK) err = pcc_plan_store_get(rt->plan, k2, &p_after);
-    if (err == PCC_RT_OK) {
-      /* past the end the last sample is held still */
-      const int done = rt->plan_index >= last;
-      /* the motion at the next sample, which this tick's command is for: the plan's velocity
-       * and the central difference of it (one-sided at the ends, where the plan is at rest) */
-      const double h = (double)dt_us * 1e-6 * (double)(k2 - k);
-      for (int i = 0; i < rt->tick.n; ++i) {
-        rt->qdd_next[i] = done || k2 == k ? 0.0 : (p_after.q_dot[i] - p.q_dot[i]) / h;
-      }
-      const pcc_tick_ref_t ref = {p.q, done ? rt->zero : p.q_dot, p.x, done ? rt->zero : p.x_dot,
-                                  p_next.q, rt->have_offset ? rt->offset : 0,
-                                  done ? rt->zero : p_next.q_dot, rt->qdd_next};
-      err = pcc_tick_process(&rt->tick, &ref, dt_us);
-    }
-    if (err != PCC_RT_OK) {
+    const int err = play(rt, dt_us);
+    if (err == PCC_RT_ERR_DRY) {
+      /* the stream is behind: hold where the plan is, resume once it caught up */
+      rt->dry = 1;
+      rt->dry_ticks++;
+      state = PCC_SUP_HOLD;
+      if (pcc_tick_hold(&rt->tick, dt_us) != PCC_RT_OK) rt->tick_failed = 1;
+    } else if (err != PCC_RT_OK) {
       rt->tick_failed = 1;
-    } else if (rt->plan_index < last) {
-      rt->plan_index++;
     }
   } else if (state == PCC_SUP_HOLD || state == PCC_SUP_FAULT) {
     if (pcc_tick_hold(&rt->tick, dt_us) != PCC_RT_OK) rt->tick_failed = 1;
   }
   const int sent = send_command(rt, state);
-  const int sent_status = send_status(rt, state, k);
+  const int sent_status = send_status(rt, state, k, plan_s);
   rt->tick_count++;
   rt->utime_us += dt_us;
   rt->send_failed = sent != PCC_RT_OK || sent_status != PCC_RT_OK;

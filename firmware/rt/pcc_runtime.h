@@ -1,14 +1,15 @@
-/* The runtime: one tick of the loop of docs/architecture.md over the plan store, the tick, the supervisor and a
- * transport. pcc_runtime_process() polls the transport, checks every received frame, advances
- * the supervisor, runs the tick while RUN (the plan pauses otherwise), and sends the actuator
- * command and the status. Clock reads and sleeping are the caller's (pcc_rt_main.c); timing
+/* The runtime: one tick of the loop of docs/architecture.md over the plan player, the tick, the supervisor and
+ * a transport. pcc_runtime_process() polls the transport, checks every received frame, advances
+ * the supervisor, runs the tick while RUN (the plan pauses otherwise, and while a streamed plan
+ * has not arrived far enough: HOLD with reason PLAN_DRY), and sends the actuator command and the
+ * status. Clock reads and sleeping are the caller's (pcc_rt_main.c); timing
  * measured there comes back through pcc_runtime_timing(). No heap. */
 #ifndef PCC_RUNTIME_H
 #define PCC_RUNTIME_H
 
 #include <stdint.h>
 
-#include "pcc_plan_store.h"
+#include "pcc_plan_player.h"
 #include "pcc_supervisor.h"
 #include "pcc_tick.h"
 #include "pcc_transport.h"
@@ -18,29 +19,33 @@ extern "C" {
 #endif
 
 typedef struct {
-  const pcc_plan_store_t *plan;
+  pcc_plan_player_t *player;
   const pcc_transport_ops_t *ops;
   void *tctx;
   pcc_tick_t tick;
   pcc_supervisor_t sup;
   int64_t tick_count;
   int64_t utime_us;
-  int64_t plan_index;        /* next plan sample to play */
+  int64_t plan_index;        /* next plan tick to play */
+  pcc_plan_point_t cur;      /* the plan at plan_index */
+  int64_t lead_ticks;        /* a streamed plan that ran dry resumes once it reaches this many
+                                ticks ahead (or arrived whole); 0: as soon as the next tick is there */
+  int dry;                   /* holding for a streamed plan */
+  int64_t dry_ticks;
   int64_t last_state_seq, last_offset_seq;
   int have_offset;
   double offset[PCC_MAX_X];
   int fresh, bad, tick_failed, send_failed;  /* since the last tick */
   int64_t bad_frames, states_received, send_errors;
-  double zero[PCC_MAX_Q];
-  double qdd_next[PCC_MAX_Q];  /* planned acceleration at the next sample (dynamic feedforward) */
   /* timing, reported by the caller */
   int32_t compute_us, compute_max_us, late_us;
   int64_t deadline_misses;
   uint8_t tx[PCC_TRANSPORT_MAX_FRAME];
 } pcc_runtime_t;
 
-/* plan must be complete; the tick starts at the plan's first q. ops->open() is the caller's. */
-int pcc_runtime_init(pcc_runtime_t *rt, const pcc_plan_store_t *plan, const pcc_tick_cfg_t *tick_cfg,
+/* player: initialized on a complete plan, or a streamed one holding its first segment; the tick
+ * starts at the plan's first q. ops->open() is the caller's. */
+int pcc_runtime_init(pcc_runtime_t *rt, pcc_plan_player_t *player, const pcc_tick_cfg_t *tick_cfg,
                      const pcc_sup_cfg_t *sup_cfg, const pcc_transport_ops_t *ops, void *tctx);
 
 /* One tick of dt_us. Returns the supervisor state acted on, or a negative pcc_rt_err_t. */

@@ -30,7 +30,8 @@ typedef enum {
   PCC_SUP_REASON_STALE = 1,        /* joint state older than stale_ticks */
   PCC_SUP_REASON_BAD_FRAME = 2,    /* malformed, out-of-order or non-finite message */
   PCC_SUP_REASON_TICK = 3,         /* the tick refused to produce a command */
-  PCC_SUP_REASON_HOLD_TIMEOUT = 4  /* HOLD lasted fault_ticks */
+  PCC_SUP_REASON_HOLD_TIMEOUT = 4, /* HOLD lasted fault_ticks */
+  PCC_SUP_REASON_PLAN_DRY = 5      /* held by the runtime: a streamed plan has not arrived */
 } pcc_sup_reason_t;
 
 typedef struct {

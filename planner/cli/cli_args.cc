@@ -63,10 +63,13 @@ options:
   --starts N            multistart, optimize: number of start configurations (default 24)
   --boundary B          override the task's boundary condition: free, fixed or periodic
   --turns N             --out: play t = 0 -> 1 N times in a row (periodic tasks; overrides
-                        execution.turns, default 1)
+                        execution.turns, default 1); a periodic plan holds one pass and
+                        plays N by default (pcc-rt --turns overrides it)
+  --unroll              --out: knots for every one of the N passes (a plan that is not
+                        periodic, e.g. to stream it), not one periodic pass
   --ramp S              --out: speed up from rest over the first S seconds and slow down to rest
                         over the last S (overrides execution.ramp_s, default 0: full speed from
-                        the first to the last sample); the plan lasts N duration_s + S seconds
+                        start to end); the plan lasts N duration_s + S seconds
   --env FILE.yaml       the environment (walls, crank, obstacles; docs/task_format.md) instead of
                         the task file's `environment:`, or `none` (free space); instantaneous
                         stops with status collision where a link comes closer to an obstacle
@@ -138,6 +141,7 @@ Args ParseArgs(int argc, char** argv) {
     else if (s == "--csv") a.csv = value("--csv");
     else if (s == "--out") a.out = value("--out");
     else if (s == "--plot") a.plot = value("--plot");
+    else if (s == "--unroll") a.unroll = true;
     else if (s == "--dot") a.dot = value("--dot");
     else if (s == "--env") a.env = value("--env");
     else if (s == "--psi") {

@@ -26,6 +26,7 @@ struct Args {
   std::optional<std::string> period_start;  // roadmap: a number in [0, 1) or "first-coregular"
   std::optional<std::string> boundary;
   std::optional<int> turns;     // overrides execution.turns
+  bool unroll = false;          // --unroll: every pass as knots
   std::optional<double> ramp;   // overrides execution.ramp_s, seconds
 };
 

@@ -642,16 +642,30 @@ void ExportPlan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& m
               << "; no plan written to " << args.out << "\n";
     return;
   }
+  pcc::PlanExportOptions opt;
+  opt.unroll = args.unroll;
+  opt.periodic = spec.boundary == pcc::Boundary::kPeriodic;
   const pcc::PlanExportInfo info = pcc::WritePlan(outputs->Add(args.out), model, *spec.path, solver, p.path,
-                                                  spec.execution, spec.integrator.task_tol, p.homotopy_class);
+                                                  spec.execution, spec.integrator.task_tol, p.homotopy_class, opt);
   (*summary)["plan"] = {{"file", args.out},
-                        {"samples", info.sample_count},
+                        {"bytes", info.bytes},
+                        {"knots", info.knot_count},
+                        {"periodic", info.periodic && !args.unroll},
                         {"dt_us", info.dt_us},
                         {"duration_s", info.duration_s},
                         {"turns", spec.execution.turns},
                         {"ramp_s", spec.execution.ramp_s},
-                        {"samples_crc32", info.samples_crc32},
-                        {"max_task_error", info.max_task_error}};
+                        {"knots_crc32", info.knots_crc32},
+                        {"checked_ticks", info.checked_ticks},
+                        {"max_task_error", info.max_task_error},
+                        {"interpolation", {{"position", info.interp_position},
+                                           {"compliance", info.interp_compliance},
+                                           {"reference", info.interp_reference},
+                                           {"joint", info.interp_joint},
+                                           {"budget", {{"position", opt.budget.position},
+                                                       {"compliance", opt.budget.compliance},
+                                                       {"reference", opt.budget.reference},
+                                                       {"joint", opt.budget.joint}}}}}};
   const pcc::RateCheck& rc = info.rate;
   if (!rc.checked) return;
   nlohmann::json runs = nlohmann::json::array();
@@ -671,10 +685,10 @@ void ExportPlan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& m
                                       {"events", runs}};
   if (rc.scaled_samples > 0) {
     std::fprintf(stderr,
-                 "pcc-plan: warning: the plan is not realizable at its speed: at %ld of %ld samples the joint rates "
+                 "pcc-plan: warning: the plan is not realizable at its speed: at %ld of %ld checked ticks the joint rates "
                  "(execution.joint_rate) admit only part of the task velocity, down to %.3g of it at t = %.4g "
                  "(%.3f s); the runtime would scale its task there (slow the task by %.3g or more)\n",
-                 rc.scaled_samples, info.sample_count, rc.min_scale, rc.t_min_scale, rc.tau_min_scale,
+                 rc.scaled_samples, info.checked_ticks, rc.min_scale, rc.t_min_scale, rc.tau_min_scale,
                  rc.min_scale > 0.0 ? 1.0 / rc.min_scale : INFINITY);
   }
 }

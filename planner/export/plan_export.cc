@@ -1,38 +1,200 @@
 #include "export/plan_export.h"
 
 #include <lcm/eventlog.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <vector>
 
-#include "export/time_law.h"
 #include "model/errors.h"
 
 extern "C" {
 #include "pcc_channels.h"
 #include "pcc_crc32.h"
+#include "pcc_hermite.h"
 #include "pcc_plan_header_t.h"
-#include "pcc_plan_sample_t.h"
+#include "pcc_plan_player.h"
+#include "pcc_plan_store.h"
+#include "pcc_time_law.h"
 }
 
 namespace pcc {
 namespace {
 
-void WriteEvent(lcm_eventlog_t* log, const char* channel, int64_t utime, std::vector<uint8_t>& buf) {
+// The path and the task at one knot, derivatives per unit of path time t.
+struct Knot {
+  VectorXd q, q_s, q_ss, x, x_s, x_ss;
+};
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// The errors of an interpolated point (q_H, x_H) against the path and the task at t.
+struct PointError {
+  double position = 0.0, compliance = 0.0, reference = 0.0, joint = 0.0, task = 0.0;
+  void Max(const PointError& o) {
+    position = std::max(position, o.position);
+    compliance = std::max(compliance, o.compliance);
+    reference = std::max(reference, o.reference);
+    joint = std::max(joint, o.joint);
+    task = std::max(task, o.task);
+  }
+  bool Within(const KnotBudget& b) const {
+    return position <= b.position && compliance <= b.compliance && reference <= b.reference && joint <= b.joint;
+  }
+  std::string Worst(const KnotBudget& b) const {
+    if (position > b.position) return "task position error " + Num(position) + " > " + Num(b.position);
+    if (compliance > b.compliance) return "relative compliance error " + Num(compliance) + " > " + Num(b.compliance);
+    if (reference > b.reference) return "task reference error " + Num(reference) + " > " + Num(b.reference);
+    return "joint deviation " + Num(joint) + " > " + Num(b.joint);
+  }
+};
+
+class KnotMaker {
+ public:
+  KnotMaker(const Model& model, const TaskPath& task, const PlannedPath& path, double dt_task)
+      : model_(model), task_(task), path_(path), dt_task_(dt_task) {}
+
+  VectorXd Q(double t) const { return path_.Q(t); }
+  VectorXd Slope(double t, const VectorXd& q) const { return path_.Slope(t, q, dt_task_); }
+
+  // Value, slope and a second derivative at t: q'' by differences of the slope, made
+  // consistent with the task to second order, J q'' = x'' - (dJ/dt) q', so that the
+  // interpolant's task error vanishes to third order at both knots of a segment.
+  Knot Make(double t) const {
+    Knot k;
+    k.q = Q(t);
+    k.q_s = Slope(t, k.q);
+    k.x = task_.X(t);
+    k.x_s = task_.XDot(t);
+    auto slope_at = [&](double u) { return Slope(u, Q(u)); };
+    auto xdot_at = [&](double u) { return task_.XDot(u); };
+    VectorXd est = Derivative(slope_at, t, k.q_s, 1e-5);
+    k.x_ss = Derivative(xdot_at, t, k.x_s, 1e-5);
+    const MatrixXd J = model_.Jacobian(k.q);
+    const double eps = 1e-6 / std::max(1.0, k.q_s.lpNorm<Eigen::Infinity>());
+    const VectorXd curvature =
+        (model_.Jacobian(k.q + eps * k.q_s) - model_.Jacobian(k.q - eps * k.q_s)) * k.q_s / (2.0 * eps);
+    const VectorXd residual = k.x_ss - curvature - J * est;
+    k.q_ss = est + J.transpose() * (J * J.transpose()).ldlt().solve(residual);
+    return k;
+  }
+
+  // The interpolant's errors at t (q_H, x_H on the pass, without winding).
+  PointError Error(double t, const VectorXd& q_h, const VectorXd& x_h, const VectorXd& q_true) const {
+    const int m_p = model_.m_p(), m_c = model_.m() - m_p;
+    const VectorXd x = task_.X(t);
+    const VectorXd e = model_.TaskError(q_h, x);
+    PointError pe;
+    pe.task = e.norm();
+    pe.position = e.head(m_p).norm();
+    const VectorXd dx = x_h - x;
+    pe.reference = dx.head(m_p).norm();
+    if (m_c > 0) {
+      const double size = x.tail(m_c).norm();
+      pe.compliance = e.tail(m_c).norm() / size;
+      pe.reference = std::max(pe.reference, dx.tail(m_c).norm() / size);
+    }
+    pe.joint = (q_h - q_true).lpNorm<Eigen::Infinity>();
+    return pe;
+  }
+
+ private:
+  // d/dt of f at t, f(t) = f0 given: central differences over h, one-sided near the ends.
+  template <class F>
+  static VectorXd Derivative(const F& f, double t, const VectorXd& f0, double h) {
+    if (t - h < 0.0) return (-3.0 * f0 + 4.0 * f(t + h) - f(t + 2.0 * h)) / (2.0 * h);
+    if (t + h > 1.0) return (3.0 * f0 - 4.0 * f(t - h) + f(t - 2.0 * h)) / (2.0 * h);
+    return (f(t + h) - f(t - h)) / (2.0 * h);
+  }
+
+  const Model& model_;
+  const TaskPath& task_;
+  const PlannedPath& path_;
+  double dt_task_;
+};
+
+// The interpolant between knots a (at t_a) and b (at t_b), at t.
+void Interpolate(double t_a, const Knot& a, double t_b, const Knot& b, double t, VectorXd* q, VectorXd* x) {
+  q->resize(a.q.size());
+  x->resize(a.x.size());
+  pcc_hermite5(static_cast<int>(a.q.size()), t_a, a.q.data(), a.q_s.data(), a.q_ss.data(), t_b, b.q.data(),
+               b.q_s.data(), b.q_ss.data(), t, q->data(), nullptr, nullptr);
+  pcc_hermite5(static_cast<int>(a.x.size()), t_a, a.x.data(), a.x_s.data(), a.x_ss.data(), t_b, b.x.data(),
+               b.x_s.data(), b.x_ss.data(), t, x->data(), nullptr, nullptr);
+}
+
+using KnotMap = std::map<double, Knot>;
+
+// Halves every segment of `knots` whose interpolant misses the budget at its test points (7
+// inside each), until all meet it.
+void Refine(const KnotMaker& maker, const KnotBudget& budget, KnotMap* knots) {
+  std::vector<std::pair<double, double>> todo;
+  for (auto it = knots->begin(); std::next(it) != knots->end(); ++it) todo.emplace_back(it->first, std::next(it)->first);
+  while (!todo.empty()) {
+    const auto [a, b] = todo.back();
+    todo.pop_back();
+    const Knot &ka = knots->at(a), &kb = knots->at(b);
+    PointError worst;
+    for (int i = 1; i < 8; ++i) {
+      const double t = a + (b - a) * i / 8.0;
+      VectorXd q, x;
+      Interpolate(a, ka, b, kb, t, &q, &x);
+      worst.Max(maker.Error(t, q, x, maker.Q(t)));
+    }
+    if (worst.Within(budget)) continue;
+    if (b - a <= budget.min_step) {
+      throw InputError("plan: knots " + Num(b - a) + " apart near t = " + Num(a) + " still miss the interpolation budget (" +
+                       worst.Worst(budget) + ")");
+    }
+    const double mid = 0.5 * (a + b);
+    knots->emplace(mid, maker.Make(mid));
+    todo.emplace_back(a, mid);
+    todo.emplace_back(mid, b);
+  }
+}
+
+// pcc.plan_knot_t with its own CRC, by the runtime's writer of the wire format.
+std::vector<uint8_t> EncodeKnot(long index, double s, const Knot& k) {
+  std::vector<double> v;
+  for (const VectorXd* part : {&k.q, &k.q_s, &k.q_ss, &k.x, &k.x_s, &k.x_ss}) v.insert(v.end(), part->data(), part->data() + part->size());
+  std::vector<uint8_t> buf(30 + 8 * v.size());
+  const int len = pcc_plan_knot_encode(buf.data(), static_cast<int>(buf.size()), index, s, v.data(), static_cast<int>(v.size()));
+  if (len != static_cast<int>(buf.size())) throw std::logic_error("plan export: knot encoding refused");
+  return buf;
+}
+
+void WriteEvent(lcm_eventlog_t* log, const char* channel, int64_t utime, const std::vector<uint8_t>& buf) {
   lcm_eventlog_event_t ev{};
   ev.timestamp = utime;
   ev.channellen = static_cast<int32_t>(std::strlen(channel));
   ev.channel = const_cast<char*>(channel);
   ev.datalen = static_cast<int32_t>(buf.size());
-  ev.data = buf.data();
+  ev.data = const_cast<uint8_t*>(buf.data());
   if (lcm_eventlog_write_event(log, &ev) != 0) throw InputError("plan: write failed");
 }
 
-// One sample against the joint rate bounds: x_dot and q_dot per second of plan time.
+// The plan time at which the time law reaches progress s (bisection; s in [0, N]).
+double PlanTimeAt(const pcc_time_law_t& law, double s) {
+  double lo = 0.0, hi = law.total_s;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    double p;
+    pcc_time_law_eval(&law, mid, &p, nullptr, nullptr);
+    (p < s ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// One tick against the joint rate bounds: x_dot and q_dot per second of plan time.
 void CheckRates(const Model& model, VelocitySolver* solver, const ExecutionSpec& exec, const VectorXd& q,
                 const VectorXd& x_dot, const VectorXd& q_dot, double dt, double tau, double t, RateCheck* rc) {
   const int n = model.n();
@@ -50,7 +212,7 @@ void CheckRates(const Model& model, VelocitySolver* solver, const ExecutionSpec&
   }
   const double s = res.status == PCC_SNS_SCALED ? res.scale : res.status == PCC_SNS_RANK_DEFICIENT ? 0.0 : 1.0;
   if (s >= 1.0) return;
-  // a run goes on while the samples before it were scaled too
+  // a run goes on while the ticks before it were scaled too
   if (rc->runs.empty() || rc->runs.back().tau_end < tau - 1.5 * dt) rc->runs.push_back({tau, tau, t, t, s, 0});
   ScaledRun& run = rc->runs.back();
   run.tau_end = tau;
@@ -65,135 +227,305 @@ void CheckRates(const Model& model, VelocitySolver* solver, const ExecutionSpec&
   }
 }
 
+// The plan as written: header and knot messages, and where each knot is published.
+struct Encoded {
+  pcc_plan_header_t header{};
+  std::vector<uint8_t> header_bytes;
+  std::vector<std::vector<uint8_t>> knots;
+  std::vector<int64_t> utimes;
+};
+
 }  // namespace
 
-VectorXd PlanConfiguration(const Model& model, const TaskPath& task, VelocitySolver* solver,
-                           const PathResult& result, double t, double task_tol) {
-  VectorXd q = InterpolatePath(result.samples, t);
-  q = q.cwiseMax(model.q_min()).cwiseMin(model.q_max());
-  // converged to rounding, not only to task_tol: the runtime differences q up to three times,
-  // and a projection that stops anywhere within the tolerance leaves steps of up to ~4e-8 rad
-  // between neighbouring samples (the slack of task_tol through J#) where the count changes
-  if (solver->Correct(task.X(t), task_tol, 20, &q, 1) < 0) {
-    throw InputError("plan: resampled configuration at t = " + std::to_string(t) + " does not converge");
+namespace {
+
+// The second derivatives M of the cubic spline through (t_i, y_i) (rows): the tridiagonal system
+//   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (d_i - d_{i-1}),  d_i = (y_{i+1} - y_i) / h_i,
+// with M = 0 at the ends (natural), or cyclic over the k - 1 distinct knots (periodic, the last
+// equal to the first), solved by elimination in O(k) (Sherman-Morrison for the corner terms).
+Eigen::MatrixXd SplineCurvature(const std::vector<double>& t, const Eigen::MatrixXd& y, bool periodic) {
+  const int k = static_cast<int>(t.size()), dim = static_cast<int>(y.cols());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(k, dim);
+  if (k < 3) return M;
+  auto h = [&](int i) { return t[i + 1] - t[i]; };
+  auto d = [&](int i) -> Eigen::RowVectorXd { return (y.row(i + 1) - y.row(i)) / h(i); };
+  // rows of the system over unknowns 0 .. n - 1: sub a, diagonal b, super c, right side r
+  const int n = periodic ? k - 1 : k - 2, off = periodic ? 0 : 1;
+  std::vector<double> a(n), bd(n), c(n);
+  Eigen::MatrixXd r(n, dim);
+  for (int j = 0; j < n; ++j) {
+    const int i = j + off;  // knot of row j
+    const int prev = i == 0 ? k - 2 : i - 1;  // periodic: knot 0's neighbour before is k - 2
+    const double h0 = h(prev), h1 = h(i);
+    a[j] = h0;
+    bd[j] = 2.0 * (h0 + h1);
+    c[j] = h1;
+    r.row(j) = 6.0 * (d(i) - d(prev));
+  }
+  // Thomas algorithm on (a, b, c) without the corners; returns the solution for right side rhs
+  auto solve = [&](const Eigen::MatrixXd& rhs, const std::vector<double>& b) {
+    std::vector<double> cp(n);
+    Eigen::MatrixXd x = rhs;
+    cp[0] = c[0] / b[0];
+    x.row(0) /= b[0];
+    for (int j = 1; j < n; ++j) {
+      const double den = b[j] - a[j] * cp[j - 1];
+      cp[j] = c[j] / den;
+      x.row(j) = (x.row(j) - a[j] * x.row(j - 1)) / den;
+    }
+    for (int j = n - 2; j >= 0; --j) x.row(j) -= cp[j] * x.row(j + 1);
+    return x;
+  };
+  Eigen::MatrixXd x;
+  if (!periodic) {
+    x = solve(r, bd);
+  } else {
+    // corners A(0, n-1) = a_0, A(n-1, 0) = c_{n-1}: A = T + u v^T with u = (g, 0.., c_{n-1}),
+    // v = (1, 0.., a_0 / g), T's diagonal reduced by g and a_0 c_{n-1} / g at its ends
+    const double g = -bd[0];
+    std::vector<double> b2 = bd;
+    b2[0] -= g;
+    b2[n - 1] -= a[0] * c[n - 1] / g;
+    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(n, 1);
+    u(0, 0) = g;
+    u(n - 1, 0) = c[n - 1];
+    const Eigen::MatrixXd xr = solve(r, b2), z = solve(u, b2);
+    const Eigen::RowVectorXd vx = xr.row(0) + a[0] / g * xr.row(n - 1);
+    const double vz = z(0, 0) + a[0] / g * z(n - 1, 0);
+    x = xr - z.col(0) * (vx / (1.0 + vz));
+  }
+  M.middleRows(off, n) = x;
+  if (periodic) M.row(k - 1) = M.row(0);
+  return M;
+}
+
+}  // namespace
+
+PlannedPath::PlannedPath(const Model& model, const TaskPath& task, VelocitySolver* solver, const PathResult& result,
+                         double task_tol, bool closed)
+    : model_(model), task_(task), solver_(solver), task_tol_(task_tol) {
+  for (const PathSample& s : result.samples) t_.push_back(s.t);
+  y_.resize(result.samples.size(), result.samples.front().q.size());
+  for (size_t i = 0; i < result.samples.size(); ++i) y_.row(i) = result.samples[i].q.transpose();
+  if (closed) {
+    // the last sample is the first plus whole turns of the joint angles (to kPeriodicGap): the
+    // spline is periodic in q minus that winding
+    const int n_p = model.n_p();
+    Eigen::RowVectorXd w = Eigen::RowVectorXd::Zero(y_.cols());
+    for (int i = 0; i < n_p; ++i) w(i) = 2.0 * M_PI * std::round((y_(y_.rows() - 1, i) - y_(0, i)) / (2.0 * M_PI));
+    y_.row(y_.rows() - 1) = y_.row(0) + w;
+    Eigen::MatrixXd detrended = y_;
+    for (int i = 0; i < y_.rows(); ++i) detrended.row(i) -= (t_[i] - t_.front()) / (t_.back() - t_.front()) * w;
+    m_ = SplineCurvature(t_, detrended, true);
+  } else {
+    m_ = SplineCurvature(t_, y_, false);
+  }
+}
+
+int PlannedPath::Interval(double t) const {
+  const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+  return std::clamp(static_cast<int>(it - t_.begin()) - 1, 0, static_cast<int>(t_.size()) - 2);
+}
+
+VectorXd PlannedPath::Q(double t) const {
+  t = std::clamp(t, t_.front(), t_.back());
+  const int i = Interval(t);
+  const double h = t_[i + 1] - t_[i], a = (t_[i + 1] - t) / h, b = 1.0 - a;
+  VectorXd q = (a * y_.row(i) + b * y_.row(i + 1) + (a * a * a - a) * h * h / 6.0 * m_.row(i) +
+                (b * b * b - b) * h * h / 6.0 * m_.row(i + 1)).transpose();
+  q = q.cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
+  // converged to rounding, not only to task_tol: knots carry derivatives taken by differences
+  if (solver_->Correct(task_.X(t), task_tol_, 20, &q, 1) < 0) {  // (t clamped to the samples)
+    throw InputError("plan: the planned configuration at t = " + std::to_string(t) + " does not converge");
   }
   return q;
 }
 
+VectorXd PlannedPath::Slope(double t, const VectorXd& q, double dt_task) const {
+  t = std::clamp(t, t_.front(), t_.back());
+  const int i = Interval(t);
+  const double h = t_[i + 1] - t_[i], a = (t_[i + 1] - t) / h, b = 1.0 - a;
+  const VectorXd slope_s = ((y_.row(i + 1) - y_.row(i)) / h - (3.0 * a * a - 1.0) * h / 6.0 * m_.row(i) +
+                            (3.0 * b * b - 1.0) * h / 6.0 * m_.row(i + 1)).transpose();
+  VectorXd slope;
+  pcc_sns_result_t res;
+  if (solver_->Solve(q, task_.XDot(t), dt_task, &slope_s, &slope, &res) != PCC_OK || !slope.allFinite()) {
+    throw InputError("plan: no path velocity at t = " + std::to_string(t));
+  }
+  return slope;
+}
+
 PlanExportInfo WritePlan(const std::string& path, const Model& model, const TaskPath& task,
                          VelocitySolver* solver, const PathResult& result, const ExecutionSpec& exec,
-                         double task_tol, int homotopy_class) {
+                         double task_tol, int homotopy_class, const PlanExportOptions& options) {
   if (result.status != PathStatus::kCompleted || result.samples.size() < 2) {
     throw InputError("plan: the path did not complete; no plan written");
   }
   PlanExportInfo info;
   info.dt_us = std::lround(1e6 / exec.rate_hz);
   if (info.dt_us < 1) throw InputError("execution.rate_hz: above 1 MHz");
-  const TimeLaw law(exec);
-  const double T = law.total_s();
-  info.duration_s = T;
-  info.sample_count = std::lround(T * 1e6 / info.dt_us) + 1;
-  const int n = model.n(), m = model.m();
+  const int n = model.n(), m = model.m(), n_p = model.n_p();
+  if (n != 2 * n_p) {
+    throw InputError("plan: a kinematic-only task has no compliances to play; the runtime plays plans of "
+                     "compliance-extended tasks (no plan written)");
+  }
+  if (n > PCC_MAX_Q || m > PCC_MAX_X) throw InputError("plan: the arm is larger than a plan holds");
+  const double dt = info.dt_us * 1e-6;
 
-  auto on_task = [&](double t) { return PlanConfiguration(model, task, solver, result, t, task_tol); };
-  // Turn j plays q(t) + j w, w = q(1) - q(0): whole turns of the joint angles, nothing else, or
-  // every turn after the first would start with a jump.
+  // A pass played again starts where the last ended, up to whole turns w of the joint angles
+  // (nothing else, or every pass after the first would start with a jump).
+  const VectorXd q0 = result.samples.front().q, q1 = result.samples.back().q;
   VectorXd winding = VectorXd::Zero(n);
-  if (law.turns() > 1) {
-    const VectorXd d = on_task(1.0) - on_task(0.0);
-    for (int i = 0; i < model.n_p(); ++i) winding(i) = 2.0 * M_PI * std::round(d(i) / (2.0 * M_PI));
-    const double gap = (d - winding).lpNorm<Eigen::Infinity>();
-    if (gap > kPeriodicGap) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.3g", gap);
-      throw InputError("plan: " + std::to_string(law.turns()) + " turns need a path with q(1) = q(0), got |q(1) - q(0)| = " +
-                       buf + " (the instantaneous mode has no end condition; global and multistart keep boundary: periodic)");
+  for (int i = 0; i < n_p; ++i) winding(i) = 2.0 * M_PI * std::round((q1(i) - q0(i)) / (2.0 * M_PI));
+  const double gap = (q1 - q0 - winding).lpNorm<Eigen::Infinity>();
+  if (exec.turns > 1 && gap > kPeriodicGap) {
+    throw InputError("plan: " + std::to_string(exec.turns) + " turns need a path with q(1) = q(0), got |q(1) - q(0)| = " +
+                     Num(gap) + " (the instantaneous mode has no end condition; global and multistart keep boundary: periodic)");
+  }
+  info.periodic = (exec.turns > 1 || options.periodic) && gap <= kPeriodicGap;
+  const bool one_pass = info.periodic && !options.unroll;
+  const PlannedPath planned(model, task, solver, result, task_tol, gap <= kPeriodicGap && result.samples.front().t == 0.0 &&
+                                                                       result.samples.back().t == 1.0);
+  const KnotMaker maker(model, task, planned, dt / exec.duration_s);
+
+  // knots over one pass; a periodic pass ends on its first knot plus the winding
+  KnotMap knots;
+  for (int i = 0; i <= 16; ++i) knots.emplace(i / 16.0, maker.Make(i / 16.0));
+  if (info.periodic) {
+    Knot end = knots.at(0.0);
+    end.q += winding;
+    knots[1.0] = end;
+  }
+  Refine(maker, options.budget, &knots);
+
+  pcc_time_law_t law;
+  if (pcc_time_law_init(&law, exec.duration_s, exec.ramp_s, exec.turns) != PCC_OK) {
+    throw InputError("plan: execution: ramp_s must lie in [0, turns x duration_s]");
+  }
+  info.duration_s = law.total_s;
+  const int passes = one_pass ? 1 : exec.turns;
+
+  // the plan as written, read back through the runtime's store and played by its player at
+  // the ticks of the start ramp, one pass and the stop ramp; segments that miss the budget
+  // there are halved and the plan encoded again
+  const pcc_arm_t& arm = model.arm();
+  std::vector<double> pool;
+  Encoded enc;
+  for (int round = 0;; ++round) {
+    enc = Encoded();
+    std::vector<double> knot_s;
+    for (int j = 0; j < passes; ++j) {
+      for (auto it = knots.begin(); it != knots.end(); ++it) {
+        if (j > 0 && it == knots.begin()) continue;  // shared with the end of the pass before
+        Knot k = it->second;
+        k.q += j * winding;
+        knot_s.push_back(j + it->first);
+        enc.knots.push_back(EncodeKnot(static_cast<long>(enc.knots.size()), knot_s.back(), k));
+        // published when the player reaches the knot before it (a stream's pace)
+        const size_t i = knot_s.size() - 1;
+        enc.utimes.push_back(i < 1 ? 0 : std::llround(PlanTimeAt(law, knot_s[i - 1]) * 1e6));
+      }
+    }
+    pcc_plan_header_t& h = enc.header;
+    h.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                  std::chrono::system_clock::now().time_since_epoch()).count();
+    h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
+    std::strncpy(reinterpret_cast<char*>(h.arm_name), model.arm_name().c_str(), sizeof h.arm_name - 1);
+    h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&arm));
+    h.n_joints = n_p;
+    h.m_p = model.m_p();
+    h.n_q = n;
+    h.m_x = m;
+    h.dt_us = info.dt_us;
+    h.knot_count = static_cast<int32_t>(enc.knots.size());
+    h.periodic = one_pass ? 1 : 0;
+    h.s_end = passes;
+    h.turns = exec.turns;
+    h.pass_s = exec.duration_s;
+    h.ramp_s = exec.ramp_s;
+    for (int i = 0; i < n && one_pass; ++i) h.winding[i] = winding(i);
+    h.duration_s = law.total_s;
+    h.cost = result.cost;
+    h.homotopy_class = homotopy_class;
+    uint32_t crc = 0;
+    for (const auto& k : enc.knots) crc = pcc_crc32_update(crc, k.data(), k.size());
+    h.knots_crc32 = static_cast<int32_t>(crc);
+
+    // read back
+    pool.assign(enc.knots.size() * (1 + 3 * (n + m)), 0.0);
+    pcc_plan_store_t st;
+    pcc_plan_store_init(&st, &arm, model.arm_name().c_str(), model.m_p(), info.dt_us, pool.data(), pool.size());
+    enc.header_bytes.resize(pcc_plan_header_t_encoded_size(&h));
+    pcc_plan_header_t_encode(enc.header_bytes.data(), 0, static_cast<int>(enc.header_bytes.size()), &h);
+    int err = pcc_plan_store_header(&st, enc.header_bytes.data(), static_cast<int>(enc.header_bytes.size()));
+    for (size_t i = 0; i < enc.knots.size() && err == PCC_RT_OK; ++i) {
+      err = pcc_plan_store_knot(&st, enc.knots[i].data(), static_cast<int>(enc.knots[i].size()));
+    }
+    if (err == PCC_RT_OK) err = pcc_plan_store_finish(&st);
+    pcc_plan_player_t player;
+    if (err == PCC_RT_OK) err = pcc_plan_player_init(&player, &st, 0);
+    if (err != PCC_RT_OK) throw std::logic_error(std::string("plan export: the runtime refuses the plan: ") + st.why);
+
+    const int64_t last = player.last;
+    const int64_t one_pass_ticks = std::llround((exec.duration_s + exec.ramp_s) / dt);
+    info.rate = RateCheck();
+    info.rate.checked = std::isfinite(exec.angle_rate) || std::isfinite(exec.compliance_rate);
+    PointError worst;
+    std::vector<double> missed;
+    info.checked_ticks = 0;
+    for (int64_t k = 0; k <= last; ++k) {
+      // the start ramp and a pass, then the stop ramp: every later pass repeats these knots
+      if (k > one_pass_ticks && k < last - std::llround(exec.ramp_s / dt)) k = last - std::llround(exec.ramp_s / dt);
+      pcc_plan_point_t p;
+      if (pcc_plan_player_point(&player, k, &p) != PCC_RT_OK) throw std::logic_error("plan export: player refused a tick");
+      const double pass = std::floor(p.s) - (p.s == std::floor(p.s) && p.t == 1.0 ? 1.0 : 0.0);
+      const VectorXd q = Eigen::Map<const VectorXd>(p.q, n), x = Eigen::Map<const VectorXd>(p.x, m);
+      const PointError pe = maker.Error(p.t, q, x, maker.Q(p.t) + std::max(pass, 0.0) * winding);
+      worst.Max(pe);
+      if (!pe.Within(options.budget)) missed.push_back(p.t);
+      if (info.rate.checked) {
+        CheckRates(model, solver, exec, q, Eigen::Map<const VectorXd>(p.x_dot, m), Eigen::Map<const VectorXd>(p.q_dot, n),
+                   dt, p.tau, p.t, &info.rate);
+      }
+      info.checked_ticks++;
+    }
+    if (missed.empty()) {
+      info.interp_position = worst.position;
+      info.interp_compliance = worst.compliance;
+      info.interp_reference = worst.reference;
+      info.interp_joint = worst.joint;
+      info.max_task_error = worst.task;
+      break;
+    }
+    if (round == 4) throw InputError("plan: the knots still miss the interpolation budget at the ticks (" + worst.Worst(options.budget) + ")");
+    for (double t : missed) {
+      auto b = knots.upper_bound(t);
+      if (b == knots.end()) b = std::prev(b);
+      const auto a = std::prev(b);
+      const double mid = 0.5 * (a->first + b->first);
+      if (!knots.count(mid)) knots.emplace(mid, maker.Make(mid));
     }
   }
-  // task-time advance of one tick at full speed: the step of the velocity bounds (2.9)
-  const double dt_task = info.dt_us * 1e-6 / exec.duration_s;
-  info.rate.checked = std::isfinite(exec.angle_rate) || std::isfinite(exec.compliance_rate);
-
-  std::vector<std::vector<uint8_t>> encoded;
-  encoded.reserve(info.sample_count);
-  uint32_t crc = 0;
-  for (long k = 0; k < info.sample_count; ++k) {
-    const double tau = std::min(static_cast<double>(k) * info.dt_us * 1e-6, T);
-    // progress s in turns; the last sample is the end of the last turn, a whole s inside the
-    // plan starts the next turn at t = 0 (q(0) = q(1) - w there)
-    const bool last = k == info.sample_count - 1;
-    const double s_turns = last ? law.turns() : law.Progress(tau);
-    const double turn = std::min(std::floor(s_turns), law.turns() - 1.0);
-    const double t = s_turns - turn;
-    VectorXd q = on_task(t);
-    if (turn > 0) q += turn * winding;
-    const VectorXd x = task.X(t), xd = task.XDot(t);
-    // dq/dt of the exported path: the interpolant's slope q'_H on the task tangent,
-    //   q' = q'_H + J#_W (x' - J q'_H),
-    // the linearization of the Newton projection above (same W); J q' = x' to rounding wherever
-    // J has full rank (SNS saturates a joint on a limit instead)
-    const VectorXd slope_h = InterpolatePathSlope(result.samples, t);
-    VectorXd slope;
-    pcc_sns_result_t res;
-    if (solver->Solve(q, xd, dt_task, &slope_h, &slope, &res) != PCC_OK || !slope.allFinite()) {
-      throw InputError("plan: no path velocity at t = " + std::to_string(t));
-    }
-    // d/dtau = (ds/dtau) d/dt, ds/dtau = sigma / D
-    const double sigma = law.Speed(tau);
-    if (info.rate.checked) CheckRates(model, solver, exec, q, sigma * xd / exec.duration_s, sigma * slope / exec.duration_s,
-                                      info.dt_us * 1e-6, tau, t, &info.rate);
-    const VectorXd phi = model.Actuator(q);
-    info.max_task_error = std::max(info.max_task_error, model.TaskError(q, x).norm());
-
-    pcc_plan_sample_t s{};
-    s.index = k;
-    s.utime = k * info.dt_us;
-    s.t = t;
-    for (int i = 0; i < n; ++i) {
-      s.q[i] = q(i);
-      s.q_dot[i] = sigma * slope(i) / exec.duration_s;
-      s.phi[i] = phi(i);
-    }
-    for (int i = 0; i < m; ++i) {
-      s.x[i] = x(i);
-      s.x_dot[i] = sigma * xd(i) / exec.duration_s;
-    }
-    std::vector<uint8_t> buf(pcc_plan_sample_t_encoded_size(&s));
-    pcc_plan_sample_t_encode(buf.data(), 0, static_cast<int>(buf.size()), &s);
-    crc = pcc_crc32_update(crc, buf.data(), buf.size());
-    encoded.push_back(std::move(buf));
-  }
-  info.samples_crc32 = crc;
-
-  pcc_plan_header_t h{};
-  h.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                std::chrono::system_clock::now().time_since_epoch()).count();
-  h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
-  std::strncpy(reinterpret_cast<char*>(h.arm_name), model.arm_name().c_str(), sizeof h.arm_name - 1);
-  h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&model.arm()));
-  h.n_joints = model.n_p();
-  h.m_p = model.m_p();
-  h.n_q = n;
-  h.m_x = m;
-  h.dt_us = info.dt_us;
-  h.sample_count = info.sample_count;
-  h.duration_s = T;
-  h.cost = result.cost;
-  h.homotopy_class = homotopy_class;
-  h.samples_crc32 = static_cast<int32_t>(crc);
-  std::vector<uint8_t> hb(pcc_plan_header_t_encoded_size(&h));
-  pcc_plan_header_t_encode(hb.data(), 0, static_cast<int>(hb.size()), &h);
+  enc.header.interp_position = info.interp_position;
+  enc.header.interp_compliance = info.interp_compliance;
+  enc.header.interp_joint = info.interp_joint;
+  enc.header_bytes.resize(pcc_plan_header_t_encoded_size(&enc.header));
+  pcc_plan_header_t_encode(enc.header_bytes.data(), 0, static_cast<int>(enc.header_bytes.size()), &enc.header);
+  info.knot_count = static_cast<long>(enc.knots.size());
+  info.knots_crc32 = static_cast<uint32_t>(enc.header.knots_crc32);
 
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "w");
   if (!log) throw InputError(path + ": cannot create plan log");
   try {
-    WriteEvent(log, PCC_CH_PLAN_HEADER, 0, hb);
-    for (long k = 0; k < info.sample_count; ++k) WriteEvent(log, PCC_CH_PLAN_SAMPLE, k * info.dt_us, encoded[k]);
+    WriteEvent(log, PCC_CH_PLAN_HEADER, 0, enc.header_bytes);
+    for (size_t i = 0; i < enc.knots.size(); ++i) WriteEvent(log, PCC_CH_PLAN_KNOT, enc.utimes[i], enc.knots[i]);
   } catch (...) {
     lcm_eventlog_destroy(log);
     throw;
   }
   lcm_eventlog_destroy(log);
+  struct stat sb;
+  if (stat(path.c_str(), &sb) == 0) info.bytes = static_cast<long>(sb.st_size);
   return info;
 }
 

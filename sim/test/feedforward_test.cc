@@ -16,6 +16,7 @@
 
 extern "C" {
 #include "pcc_plan_file.h"
+#include "pcc_plan_player.h"
 #include "pcc_rt_arm_file.h"
 #include "pcc_runtime.h"
 #include "pcc_transport_lcm.h"
@@ -56,11 +57,12 @@ LoopResult PlayLoop(const LoopSetup& setup,
   pcc_plan_store_init(&plan, &cfg.arm, cfg.name, cfg.tick.m_p, 1000, pool.data(), pool.size());
   const std::string plan_path = std::string(PCC_SIM_FIXTURES "/") + setup.plan;
   EXPECT_EQ(pcc_plan_file_load(&plan, plan_path.c_str()), PCC_RT_OK) << plan.why;
-  if (plan.sample_count == 0) return out;
+  pcc_plan_player_t player;
+  if (pcc_plan_player_init(&player, &plan, 0) != PCC_RT_OK) return out;
   const TaskSpec spec = LoadTaskFile(std::string(PCC_SOURCE_DIR "/tasks/") + setup.task);
   const Model model = MakeModel(spec);
   pcc_plan_point_t pt;
-  pcc_plan_store_get(&plan, 0, &pt);
+  pcc_plan_player_point(&player, 0, &pt);
   const Environment env =
       setup.env.empty() ? Environment{} : LoadEnvironmentFile(std::string(PCC_SOURCE_DIR "/sim/env/") + setup.env);
   Simulator sim(model, Eigen::Map<const Eigen::VectorXd>(pt.q, model.n()), env, PlantParams{}, SimOptions{});
@@ -69,20 +71,20 @@ LoopResult PlayLoop(const LoopSetup& setup,
   pcc_sup_cfg_t sup;
   pcc_sup_cfg_default(&sup);
   pcc_runtime_t rt;
-  EXPECT_EQ(pcc_runtime_init(&rt, &plan, &cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
+  EXPECT_EQ(pcc_runtime_init(&rt, &player, &cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
   for (size_t i = 0; i < setup.offset.size(); ++i) rt.offset[i] = setup.offset[i];
   rt.have_offset = !setup.offset.empty();
   {
     SimLcmNode node(&sim, lcm.lcm, nullptr);
-    const int64_t ticks = plan.sample_count + setup.hold_ticks;
+    const int64_t ticks = player.last + 1 + setup.hold_ticks;
     for (int64_t k = 0; k < ticks; ++k) {
       EXPECT_TRUE(node.Step());
       EXPECT_GE(pcc_runtime_process(&rt, 1000), 0);
       EXPECT_GE(node.Receive(), 0);
-      // the command of tick k-1 is for the plan's sample k, where the plant now is
-      pcc_plan_store_get(&plan, std::min<int64_t>(k, plan.sample_count - 1), &pt);
+      // the command of tick k-1 is for the plan's tick k, where the plant now is
+      pcc_plan_player_point(&player, std::min<int64_t>(k, player.last), &pt);
       const Eigen::Vector2d x_plan(pt.x[0], pt.x[1]);
-      if (k < plan.sample_count) out.max_plan_error = std::max(out.max_plan_error, (sim.EndEffector() - x_plan).norm());
+      if (k <= player.last) out.max_plan_error = std::max(out.max_plan_error, (sim.EndEffector() - x_plan).norm());
       if (k >= 200) out.max_rt_task_error = std::max(out.max_rt_task_error, rt.tick.task_error);
       if (each) each(sim, pt);
     }

@@ -37,7 +37,7 @@ class SimCan : public ::testing::Test {
     opened = true;
     fx.cfg.tick.feedforward = PCC_TICK_FF_STATIC;  // as sim_lcm_test.cc: the plan starts moving
     pcc_sup_cfg_default(&sup);
-    ASSERT_EQ(pcc_runtime_init(&rt, &fx.plan, &fx.cfg.tick, &sup, &pcc_transport_can_ops, &can), PCC_RT_OK);
+    ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_can_ops, &can), PCC_RT_OK);
   }
   void TearDown() override {
     if (opened) pcc_transport_can_ops.close(&can);
@@ -61,7 +61,7 @@ TEST_F(SimCan, RuntimeAndSimulatorPlayTheBlockPlanOverCanFrames) {
   const double lsb_c = pcc_can_field_lsb(pcc_can_field(PCC_CAN_CLASSIC, 1));
   double max_p = 0.0, max_c = 0.0, max_plan_error = 0.0;
   const int n = model.n_p();
-  const int ticks = static_cast<int>(fx.plan.sample_count) + 500;
+  const int ticks = static_cast<int>((fx.player.last + 1)) + 500;
   for (int k = 0; k < ticks; ++k) {
     ASSERT_TRUE(node.Step());
     ASSERT_GE(pcc_runtime_process(&rt, 1000), 0);
@@ -73,9 +73,9 @@ TEST_F(SimCan, RuntimeAndSimulatorPlayTheBlockPlanOverCanFrames) {
       max_c = std::max(max_c, std::fabs(sim.phi_cmd()(n + j) - rt.tick.phi_cmd[n + j]));
     }
     if (k < 10) continue;
-    const int64_t i = std::min<int64_t>(rt.plan_index - 1, fx.plan.sample_count - 1);
+    const int64_t i = std::min<int64_t>(rt.plan_index - 1, fx.player.last);
     pcc_plan_point_t pt;
-    ASSERT_EQ(pcc_plan_store_get(&fx.plan, i, &pt), PCC_RT_OK);
+    pt = fx.At(i);
     max_plan_error = std::max(max_plan_error, (sim.EndEffector() - Eigen::Vector2d(pt.x[0], pt.x[1])).norm());
   }
   std::printf("over CAN: max |phi_p - cmd| %.3g, |phi_c - cmd| %.3g rad; max |p - x_plan| %.3g; frames tx %lld rx %lld\n",
@@ -85,7 +85,7 @@ TEST_F(SimCan, RuntimeAndSimulatorPlayTheBlockPlanOverCanFrames) {
   EXPECT_LE(max_c, lsb_c / 2 + 1e-12);  // 1.5e-5 rad
   EXPECT_EQ(rt.sup.state, PCC_SUP_RUN);
   EXPECT_EQ(rt.bad_frames, 0);
-  EXPECT_EQ(rt.plan_index, fx.plan.sample_count - 1);
+  EXPECT_EQ(rt.plan_index, fx.player.last);
   EXPECT_EQ(sim.counters().commands, ticks);
   EXPECT_EQ(sim.counters().ignored(), 0);
   EXPECT_EQ(node.counters().commands, ticks);
@@ -110,7 +110,7 @@ TEST_F(SimCan, ASilenceOfThePlantHoldsThenThePlanResumes) {
   SimCanNode node(&sim, sv[1], PCC_CAN_CLASSIC, nullptr, nullptr);
   constexpr int kFrom = 1000, kFor = 300;
   int hold_at = -1, run_again_at = -1;
-  const int ticks = static_cast<int>(fx.plan.sample_count) + 1000;
+  const int ticks = static_cast<int>((fx.player.last + 1)) + 1000;
   for (int k = 0; k < ticks; ++k) {
     node.Mute(k >= kFrom && k < kFrom + kFor);
     ASSERT_TRUE(node.Step());
@@ -128,7 +128,7 @@ TEST_F(SimCan, ASilenceOfThePlantHoldsThenThePlanResumes) {
   EXPECT_EQ(can.rx.stats.hb_timeout, 3);  // each drive's heartbeat once
   EXPECT_EQ(can.rx.stats.resync, 3);  // each drive's state frame sequence once
   EXPECT_EQ(rt.sup.state, PCC_SUP_RUN);
-  EXPECT_EQ(rt.plan_index, fx.plan.sample_count - 1);
+  EXPECT_EQ(rt.plan_index, fx.player.last);
   EXPECT_EQ(node.counters().commands, ticks);  // the plant heard every command while silent
 }
 

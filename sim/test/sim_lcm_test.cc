@@ -40,7 +40,7 @@ void OnContact(const lcm_recv_buf_t* rbuf, const char*, void* user) {
 struct LoopResult {
   double max_lag = 0.0;         // max |p - f(q_ref)|, the runtime's reference of the tick
   double max_plan_error = 0.0;  // max |p - x_plan|
-  double rms_plan_error = 0.0;  // over the plan's samples
+  double rms_plan_error = 0.0;  // over the plan's ticks
   double end_error = 0.0;       // |p - x(1)| after the hold
   double max_penetration = 0.0;  // deepest into any wall
   Eigen::Vector2d force_end = Eigen::Vector2d::Zero();  // the environment's force at the end
@@ -87,13 +87,13 @@ void RunBlockPlan(const Environment& env, LoopResult* out) {
   pcc_sup_cfg_t sup;
   pcc_sup_cfg_default(&sup);
   pcc_runtime_t rt;
-  ASSERT_EQ(pcc_runtime_init(&rt, &fx.plan, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
+  ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
   {
     SimLcmNode node(&sim, lcm.lcm, nullptr);
     double sum_sq = 0.0;
     int count = 0;
     std::vector<PlantState> own_states;  // the plant at each probe
-    const int ticks = 10501;  // the plan's 10,001 samples and 0.5 s of holding the end
+    const int ticks = 10501;  // the plan's 10,001 ticks and 0.5 s of holding the end
     for (int k = 0; k < ticks; ++k) {
       const int64_t probes_before = sim.counters().probes;
       ASSERT_TRUE(node.Step());
@@ -103,12 +103,12 @@ void RunBlockPlan(const Environment& env, LoopResult* out) {
       for (const HalfPlane& w : env.walls) out->max_penetration = std::max(out->max_penetration, Penetration(w, sim.EndEffector()));
       if (k < 10) continue;
       out->max_lag = std::max(out->max_lag, (sim.EndEffector() - sim.ReferencePosition()).norm());
-      const int64_t j = std::min<int64_t>(rt.plan_index - 1, fx.plan.sample_count - 1);
+      const int64_t j = std::min<int64_t>(rt.plan_index - 1, fx.player.last);
       pcc_plan_point_t pt;
-      ASSERT_EQ(pcc_plan_store_get(&fx.plan, j, &pt), PCC_RT_OK);
+      pt = fx.At(j);
       const double e = (sim.EndEffector() - Eigen::Vector2d(pt.x[0], pt.x[1])).norm();
       out->max_plan_error = std::max(out->max_plan_error, e);
-      if (k < fx.plan.sample_count) sum_sq += e * e, ++count;
+      if (k < (fx.player.last + 1)) sum_sq += e * e, ++count;
     }
     out->rms_plan_error = std::sqrt(sum_sq / count);
     out->end_error = (sim.EndEffector() - spec.path->X(1.0).head(2)).norm();

@@ -1,13 +1,19 @@
 #!/bin/sh
 # Writes the seed corpora of the fuzz targets into tests/fuzz/corpus/ (committed; small files):
-#   plan_file   plan logs made by pcc-plan from the shipped block task shortened to 4 ms (5
-#               samples), whole and cut short, and one for the other arm
+#   plan_file   plan files made by pcc-plan and thinned to 5 knots (plan_seeds.py: every k-th
+#               knot, the first and the last kept, CRCs and count rewritten): a short linear
+#               path of the block task's arm with ramps, whole and cut short; the periodic
+#               pass of the crank on that arm (global planner, 3 turns, 1 s ramps); the shipped
+#               crank task, whose arm is another
 #   task_yaml   the shipped task files and the bad-input examples
 #   rt_config   the shipped arm files and the bad-input arm files
 #   plan_store, runtime, can: the inputs of these targets are read as a sequence of choices
 #               (FuzzedDataProvider); their seeds are the merged corpus of a short fixed-seed
 #               run from nothing (SEED_RUNS runs), its SEED_KEEP largest files.
-# Usage: make_seeds.sh BUILD FUZZ_BUILD   (pcc-plan from BUILD/bin, fuzz targets from FUZZ_BUILD/bin)
+# It also rewrites the plan-file regressions from the linear seed (regressions/plan_file/): its
+# header's arm name, and its first knot's channel, with a newline inside.
+# Usage: make_seeds.sh BUILD FUZZ_BUILD   (pcc-plan, the message types from BUILD, fuzz targets
+#                                          from FUZZ_BUILD/bin)
 set -eu
 build=$1 fuzz=$2
 here=$(cd "$(dirname "$0")" && pwd)
@@ -16,13 +22,25 @@ out=$here/corpus
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-mkdir -p "$out/plan_file" "$out/task_yaml" "$out/rt_config"
-short() { sed 's/execution: {duration_s: [0-9.]*, rate_hz: 1000}/execution: {duration_s: 0.004, rate_hz: 1000}/' "$1"; }
-short "$src/tasks/block_3r.yaml" > "$tmp/block.yaml"
-"$build/bin/pcc-plan" instantaneous "$tmp/block.yaml" --out "$out/plan_file/block_3r_5.lcm" >/dev/null
-head -c 2000 "$out/plan_file/block_3r_5.lcm" > "$out/plan_file/block_3r_5_cut.lcm"
-short "$src/tasks/crank_3r_gamma2.yaml" > "$tmp/crank.yaml"
-"$build/bin/pcc-plan" instantaneous "$tmp/crank.yaml" --out "$out/plan_file/crank_3r_5.lcm" >/dev/null
+rm -rf "$out/plan_file"
+mkdir -p "$out/plan_file" "$out/task_yaml" "$out/rt_config" "$here/regressions/plan_file"
+export PCC_BUILD_DIR=$build
+thin() { python3 "$here/plan_seeds.py" thin "$tmp/$1" "$out/plan_file/$2" 5; }
+linear='s/path: {kind: block.*/path: {kind: linear, start: {position: [0.3, 0.15], compliance: [0.01, 0.1]}, end: {position: [0.302, 0.15], compliance: [0.011, 0.1]}}/'
+sed -e "$linear" -e 's/execution: {duration_s: [0-9.]*,/execution: {duration_s: 0.004,/' \
+  "$src/tasks/block_3r.yaml" > "$tmp/linear.yaml"
+"$build/bin/pcc-plan" instantaneous "$tmp/linear.yaml" --ramp 0.002 --out "$tmp/linear.lcm" >/dev/null
+thin linear.lcm linear_3r_5.lcm
+head -c 1500 "$out/plan_file/linear_3r_5.lcm" > "$out/plan_file/linear_3r_5_cut.lcm"
+sed -e 's/name: anthropomorphic-3r-horizontal/name: anthropomorphic-3r/' -e 's/gravity: off/gravity: [0, -1]/' \
+  "$src/tasks/crank_3r_gamma2.yaml" > "$tmp/crank.yaml"
+"$build/bin/pcc-plan" global "$tmp/crank.yaml" --turns 3 --ramp 1 --out "$tmp/crank.lcm" >/dev/null 2>&1
+thin crank.lcm crank_3r_5.lcm
+"$build/bin/pcc-plan" global "$src/tasks/crank_3r_gamma2.yaml" --out "$tmp/crank_h.lcm" >/dev/null 2>&1
+thin crank_h.lcm crank_3r_horizontal_5.lcm
+reg=$here/regressions/plan_file
+python3 "$here/plan_seeds.py" arm-name "$out/plan_file/linear_3r_5.lcm" "$reg/arm_name_with_newline.lcm" 'anthropomorphic\n3r'
+python3 "$here/plan_seeds.py" channel "$out/plan_file/linear_3r_5.lcm" "$reg/channel_with_newline.lcm" 'PCC_PLAN\nKNOT'
 
 cp "$src"/tasks/*.yaml "$out/task_yaml/"
 for f in "$src"/tests/bad_input/*.yaml; do cp "$f" "$out/task_yaml/bad_$(basename "$f")"; done

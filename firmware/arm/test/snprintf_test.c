@@ -1,5 +1,7 @@
 /* The cross build's heap-free snprintf (../pcc_arm_snprintf.c, built here as pcc_arm_snprintf)
- * against the C library's, on the plan store's refusal formats, widths, flags and truncation. */
+ * against the C library's, on the plan store's refusal formats (integers, strings and %g of
+ * header values), widths, flags and truncation. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -27,6 +29,12 @@ int main(void) {
         "0123456789012345678901234567890123456789", 0x1a2bu, "arm", 0xdeadbeefu);
   CHECK("%5d|%-5d|%05d|%x|%%|%c|%s|%3s|%-3s|", 42, -3, -42, 0u, 'z', "", "a", "b");
   CHECK("%ld %lu %llx", -5L, 7UL, 0xfedcba9876543210ULL);
+  CHECK("plan: periodic %d, s_end %.9g, turns %d: expected", 1, 2.5, 3);
+  CHECK("plan: pass %.6g s, ramp %.6g s, %d turns, duration %.6g s", 0.004, 0.002, 3, 1e-300);
+  CHECK("plan: knot %lld at s = %.17g: expected 0 first, increasing, %.17g last", 7LL, 0.25, 1.0);
+  CHECK("%g|%g|%g|%g|%.3g|%10.4g|%-10.4g|%.1g|%.0g", 0.0, -0.0, 1e300, 123456789.0, 2.5e-5, 3.14159,
+        -2.0, 2.5, 0.35);
+  CHECK("%g %g %g %.9g %.9g", INFINITY, -INFINITY, NAN, 1.7976931348623157e308, 5e-324);
   char small[8];
   const int r = pcc_arm_snprintf(small, sizeof small, "%s", "truncated text");
   if (r != 14 || strcmp(small, "truncat") != 0) {

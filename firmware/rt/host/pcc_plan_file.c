@@ -31,10 +31,10 @@ int pcc_plan_file_load(pcc_plan_store_t *st, const char *path) {
         snprintf(st->why, sizeof st->why, "plan: first event is on '%s', not PCC_PLAN_HEADER", shown);
         err = PCC_RT_ERR_DECODE;
       }
-    } else if (strcmp(ch, "PCC_PLAN_SAMPLE") == 0) {
-      err = pcc_plan_store_sample(st, ev->data, ev->datalen);
+    } else if (strcmp(ch, "PCC_PLAN_KNOT") == 0) {
+      err = pcc_plan_store_knot(st, ev->data, ev->datalen);
     } else {
-      snprintf(st->why, sizeof st->why, "plan: event %lld is on '%s', not PCC_PLAN_SAMPLE",
+      snprintf(st->why, sizeof st->why, "plan: event %lld is on '%s', not PCC_PLAN_KNOT",
                (long long)events, shown);
       err = PCC_RT_ERR_DECODE;
     }

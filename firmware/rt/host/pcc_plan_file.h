@@ -8,7 +8,7 @@
 extern "C" {
 #endif
 
-/* Header on PCC_PLAN_HEADER, then the samples on PCC_PLAN_SAMPLE; anything else is refused.
+/* Header on PCC_PLAN_HEADER, then the knots on PCC_PLAN_KNOT; anything else is refused.
  * On failure st->why holds the one-line reason. */
 int pcc_plan_file_load(pcc_plan_store_t *st, const char *path);
 

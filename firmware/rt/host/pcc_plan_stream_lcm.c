@@ -1,4 +1,4 @@
-/* The plan stream received over LCM, before the tick loop starts (init: LCM allocates). */
+/* The plan stream received over LCM (LCM allocates when it is opened). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <lcm/lcm.h>
@@ -10,12 +10,10 @@
 #include "pcc_plan_stream_lcm.h"
 
 enum {
-  /* LCM's default of 30 waiting messages per subscription is 30 ms of a 1 kHz stream: a
-   * receiver descheduled for longer on a loaded machine would drop samples. 10 s of it; more
-   * (a fast playback of a long plan while this process stalls) is dropped and refused as a gap. */
+  /* LCM's default of 30 waiting messages per subscription: a receiver descheduled for a while
+   * would drop knots. The ring refuses what it cannot hold anyway. */
   STREAM_QUEUE = 10000,
-  /* kernel socket buffer for udpm (bytes), for while LCM's receive thread is not scheduled:
-   * the default 208 KiB holds about 0.3 s of a 1 kHz plan stream, this 1.5 s and more */
+  /* kernel socket buffer for udpm (bytes), for while LCM's receive thread is not scheduled */
   STREAM_RCVBUF = 2097152
 };
 
@@ -42,45 +40,60 @@ static void stream_url(const char *url, char *out, size_t cap) {
   snprintf(out, cap, "%s%crecv_buf_size=%d", url, strchr(url, '?') ? '&' : '?', STREAM_RCVBUF);
 }
 
-int pcc_plan_stream_receive_lcm(pcc_plan_stream_t *ps, const char *url, int64_t timeout_ms) {
-  if (ps == 0 || ps->store == 0 || timeout_ms < 1) return PCC_RT_ERR_ARG;
+int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, const char *url) {
+  if (sl == 0 || ps == 0 || ps->store == 0) return PCC_RT_ERR_ARG;
+  memset(sl, 0, sizeof *sl);
+  sl->ps = ps;
   char full[512];
   stream_url(url, full, sizeof full);
   lcm_t *lcm = lcm_create(full);
   if (lcm == 0) {
-    snprintf(ps->why, sizeof ps->why, "plan stream: cannot open LCM '%.100s'", full);
+    snprintf(sl->why, sizeof sl->why, "plan stream: cannot open LCM '%.100s'", full);
     return PCC_RT_ERR_IO;
   }
   lcm_subscription_t *h = lcm_subscribe(lcm, PCC_CH_PLAN_HEADER, on_frame, ps);
-  lcm_subscription_t *s = lcm_subscribe(lcm, PCC_CH_PLAN_SAMPLE, on_frame, ps);
-  if (h == 0 || s == 0) {
+  lcm_subscription_t *k = lcm_subscribe(lcm, PCC_CH_PLAN_KNOT, on_frame, ps);
+  if (h == 0 || k == 0) {
     lcm_destroy(lcm);
-    snprintf(ps->why, sizeof ps->why, "plan stream: cannot subscribe on LCM '%.100s'", full);
+    snprintf(sl->why, sizeof sl->why, "plan stream: cannot subscribe on LCM '%.100s'", full);
     return PCC_RT_ERR_IO;
   }
   lcm_subscription_set_queue_capacity(h, STREAM_QUEUE);
-  lcm_subscription_set_queue_capacity(s, STREAM_QUEUE);
-  int err = PCC_RT_OK;
+  lcm_subscription_set_queue_capacity(k, STREAM_QUEUE);
+  sl->lcm = lcm;
+  return PCC_RT_OK;
+}
+
+int pcc_plan_stream_lcm_wait(pcc_plan_stream_lcm_t *sl, int (*ready)(void *user), void *user,
+                             int64_t timeout_ms) {
+  if (sl == 0 || sl->lcm == 0 || ready == 0 || timeout_ms < 1) return PCC_RT_ERR_ARG;
+  pcc_plan_stream_t *ps = sl->ps;
   int64_t seen = ps->progress, deadline = now_ms() + timeout_ms;
-  /* bounded: the loop ends at a deadline that moves on only with progress (a header or a
-   * sample taken), of which there are at most sample_count + 1 */
-  while (ps->state == PCC_STREAM_WAIT_HEADER || ps->state == PCC_STREAM_LOADING) {
+  /* bounded: the deadline moves on only with progress (a header or a knot taken), of which
+   * there are at most knot_count + 1 */
+  while ((ps->state == PCC_STREAM_WAIT_HEADER || ps->state == PCC_STREAM_LOADING) && !ready(user)) {
     const int64_t left = deadline - now_ms();
-    if (left <= 0) {
-      err = pcc_plan_stream_timeout(ps, timeout_ms);
-      break;
-    }
-    if (lcm_handle_timeout(lcm, (int)left) < 0) {
-      snprintf(ps->why, sizeof ps->why, "plan stream: LCM failed while receiving");
-      err = PCC_RT_ERR_IO;
-      break;
+    if (left <= 0) return pcc_plan_stream_timeout(ps, timeout_ms);
+    if (lcm_handle_timeout((lcm_t *)sl->lcm, (int)left) < 0) {
+      snprintf(sl->why, sizeof sl->why, "plan stream: LCM failed while receiving");
+      return PCC_RT_ERR_IO;
     }
     if (ps->progress != seen) {
       seen = ps->progress;
       deadline = now_ms() + timeout_ms;
     }
   }
-  if (err == PCC_RT_OK && ps->state == PCC_STREAM_FAILED) err = ps->err;
-  lcm_destroy(lcm);
-  return err;
+  return ps->state == PCC_STREAM_FAILED ? ps->err : PCC_RT_OK;
+}
+
+int pcc_plan_stream_lcm_poll(pcc_plan_stream_lcm_t *sl, int max_frames) {
+  if (sl == 0 || sl->lcm == 0) return 0;
+  int handled = 0;
+  while (handled < max_frames && lcm_handle_timeout((lcm_t *)sl->lcm, 0) > 0) handled++;
+  return handled;
+}
+
+void pcc_plan_stream_lcm_close(pcc_plan_stream_lcm_t *sl) {
+  if (sl != 0 && sl->lcm != 0) lcm_destroy((lcm_t *)sl->lcm);
+  if (sl != 0) sl->lcm = 0;
 }

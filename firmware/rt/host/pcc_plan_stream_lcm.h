@@ -1,5 +1,6 @@
-/* The plan stream (pcc_plan_stream.h) received over LCM, before the tick loop starts (host;
- * LCM allocates). */
+/* The plan stream (pcc_plan_stream.h) received over LCM on an instance of its own (host; LCM
+ * allocates when it is opened): a bounded wait for the start, then a non-blocking poll in every
+ * tick while the plan plays. */
 #ifndef PCC_PLAN_STREAM_LCM_H
 #define PCC_PLAN_STREAM_LCM_H
 
@@ -11,12 +12,27 @@
 extern "C" {
 #endif
 
-/* Subscribes PCC_PLAN_HEADER and PCC_PLAN_SAMPLE on an LCM instance of its own and handles
- * frames until the plan is complete or refused, or nothing new arrived for timeout_ms (the
- * header within timeout_ms of the call, then each sample within timeout_ms of the one before).
- * Every wait is bounded by the timeout. Returns PCC_RT_OK, or a negative reason with the line in
- * ps->why (PCC_RT_ERR_IO: LCM could not be opened). */
-int pcc_plan_stream_receive_lcm(pcc_plan_stream_t *ps, const char *url, int64_t timeout_ms);
+typedef struct {
+  void *lcm;              /* lcm_t */
+  pcc_plan_stream_t *ps;
+  char why[PCC_PLAN_WHY_LEN + 16];
+} pcc_plan_stream_lcm_t;
+
+/* Subscribes PCC_PLAN_HEADER and PCC_PLAN_KNOT for ps. PCC_RT_ERR_IO (line in sl->why) when
+ * LCM cannot be opened. */
+int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, const char *url);
+
+/* Handles frames until ready(user) says go, the stream is complete or refused, or nothing new
+ * arrived for timeout_ms (the header within timeout_ms of the call, then each knot within
+ * timeout_ms of the one before). Returns PCC_RT_OK, or a negative reason with the line in
+ * ps->why (sl->why for PCC_RT_ERR_IO). */
+int pcc_plan_stream_lcm_wait(pcc_plan_stream_lcm_t *sl, int (*ready)(void *user), void *user,
+                             int64_t timeout_ms);
+
+/* Handles at most max_frames frames already received, without waiting; returns how many. */
+int pcc_plan_stream_lcm_poll(pcc_plan_stream_lcm_t *sl, int max_frames);
+
+void pcc_plan_stream_lcm_close(pcc_plan_stream_lcm_t *sl);
 
 #ifdef __cplusplus
 }

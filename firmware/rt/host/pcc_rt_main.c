@@ -1,14 +1,18 @@
 /* pcc-rt: plays a plan at a fixed step (docs/runtime.md). */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* sched_setaffinity, CPU_SET */
 
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "pcc_actuator.h"
 #include "pcc_plan_file.h"
 #include "pcc_plan_stream_lcm.h"
 #include "pcc_rt_arm_file.h"
@@ -22,12 +26,19 @@ static const char kUsage[] =
     "Plays a plan from pcc-plan at a fixed step: SNS correction on the model core, command limits,\n"
     "supervisor (INIT, RUN, HOLD, FAULT), commands and status over LCM or CAN.\n"
     "  --plan FILE        plan LCM log (pcc-plan ... --out FILE)\n"
-    "  --plan-stream      receive the plan over LCM instead (PCC_PLAN_HEADER, PCC_PLAN_SAMPLE, e.g.\n"
-    "                     lcm-logplayer PLAN.lcm); ticks start once every sample and the CRC checked\n"
+    "  --plan-stream      receive the plan over LCM instead (PCC_PLAN_HEADER, PCC_PLAN_KNOT, e.g.\n"
+    "                     lcm-logplayer PLAN.lcm) and play it while it arrives, through a ring of\n"
+    "                     --ring-kib KiB; HOLD (reason plan dry) when the ring runs dry\n"
+    "  --stream-lead S    with --plan-stream: start, and resume after running dry, once the knots\n"
+    "                     reach S s of plan time ahead (or the whole plan arrived); default 1\n"
+    "  --ring-kib N       with --plan-stream: the ring's size, default 64\n"
     "  --plan-timeout S   with --plan-stream: give up (exit 2) when no header came within S s, or\n"
-    "                     no further sample for S s; default 10\n"
+    "                     no further knot for S s while the plan waits for one; default 10\n"
+    "  --turns N|forever  passes of a periodic plan (default the plan's own): N, or without end\n"
+    "                     until SIGINT / SIGTERM, which stops at rest where a pass ends (the\n"
+    "                     plan's ramp); a second signal stops at once\n"
     "  --arm FILE         the arm file, YAML: the arm and the runtime's settings (docs/arm_format.md)\n"
-    "  --rate HZ          tick rate, default 1000; must match the plan's sample period\n"
+    "  --rate HZ          tick rate, default 1000; must match the tick the plan was made for\n"
     "  --ticks N          stop after N ticks (default: when the plan has been played)\n"
     "  --lcm-url URL      LCM provider, default the LCM default (LCM_DEFAULT_URL)\n"
     "  --loopback         no LCM for the plant: an in-memory perfect plant echoes every command as\n"
@@ -43,18 +54,24 @@ static const char kUsage[] =
     "  --min-compliance   command every VSA at its smallest compliance (for comparison)\n"
     "  --task-offset LIST offset of the position reference from the start, e.g. 0.005,0\n"
     "  --time-scale K     tick K times slower than real time (K dt of wall time per tick): the\n"
-    "                     commands of the real rate on a slow host, e.g. an emulator\n"
+    "                     commands of the real rate on a slow host, e.g. an emulator; K < 1 plays\n"
+    "                     faster than real time (a plant in memory, a stream played as fast)\n"
+    "  --rt-priority N    run the tick loop at SCHED_FIFO priority N (1..99); default: as started\n"
+    "  --cpu N            pin the process to CPU N\n"
+    "  --late-us N        a wake-up later than N us counts as late (end line late_wakeups), default 100\n"
     "  --commands FILE    write every tick's state and actuator command (hexadecimal floats, one\n"
     "                     line a tick) to FILE: for comparing runs, not for real-time use\n"
     "  --check            validate plan and arm, then exit\n"
+    "  --plan-samples F   write the plan as the runtime plays it, one CSV line a tick (tick, tau, s, t,\n"
+    "                     q, q_dot, q_ddot, x, x_dot and phi = h(q)), then exit; with --turns\n"
     "  --help             this text\n"
-    "Channels: in PCC_JOINT_STATE, PCC_TASK_OFFSET (and PCC_PLAN_HEADER, PCC_PLAN_SAMPLE before\n"
-    "the ticks with --plan-stream); out PCC_ACTUATOR_CMD, PCC_RT_STATUS.\n"
+    "Channels: in PCC_JOINT_STATE, PCC_TASK_OFFSET (and PCC_PLAN_HEADER, PCC_PLAN_KNOT with\n"
+    "--plan-stream); out PCC_ACTUATOR_CMD, PCC_RT_STATUS.\n"
     "With --can a second end line counts the bus: frames, drops, errors and every receiver fault.\n"
     "Exit status: 0 done, 1 ended in FAULT or a transport error (or no CAN interface), 2 bad input\n"
     "(one line on stderr).\n";
 
-enum { POOL_DOUBLES = 2 * 1024 * 1024, HIST_US = 10000 };
+enum { POOL_DOUBLES = 2 * 1024 * 1024, HIST_US = 10000, STREAM_FRAMES_PER_TICK = 64 };
 /* parse_args: go on and run (any other value is the exit status) */
 enum { RUN = -1 };
 
@@ -64,10 +81,11 @@ _Static_assert(PCC_SUP_INIT == PCC_RT_STATUS_T_STATE_INIT && PCC_SUP_RUN == PCC_
 
 /* The command line. */
 typedef struct {
-  const char *plan_path, *arm_path, *url, *can_iface, *commands_path;
-  double rate, plan_timeout, time_scale;
-  long ticks, stale;
-  int loopback, check_only, plan_stream, plan_timeout_given;
+  const char *plan_path, *arm_path, *url, *can_iface, *commands_path, *samples_path;
+  double rate, plan_timeout, time_scale, stream_lead;
+  long ticks, stale, ring_kib, rt_priority, cpu, late_limit_us;
+  int64_t turns; /* 0: the plan's own */
+  int loopback, check_only, plan_stream, plan_timeout_given, stream_opts_given;
   int min_compliance, ff_given, n_offset, can_fd;
   pcc_tick_ff_t ff;
   double offset[PCC_MAX_TASK_P];
@@ -75,25 +93,32 @@ typedef struct {
 
 /* What the tick loop measured. */
 typedef struct {
-  int64_t ticks, late_max_ns, compute_sum_ns;
+  int64_t ticks, late_max_ns, compute_sum_ns, late_wakeups, late_limit_ns;
+  int64_t minor_faults, major_faults; /* page faults while ticking */
+  double task_error_max;              /* over the ticks that played the plan */
+  int64_t clamped_ticks;              /* ticks with an actuator on a position or rate limit */
   int state;
+  int stream_failed;                  /* a streamed plan was refused or stalled */
 } loop_stats_t;
 
 static double g_pool[POOL_DOUBLES];
 static FILE *g_commands; /* --commands */
 static pcc_plan_store_t g_plan;
+static pcc_plan_player_t g_player;
 static pcc_plan_stream_t g_stream;
+static pcc_plan_stream_lcm_t g_stream_lcm;
+static int g_have_player;
 static pcc_rt_config_t g_cfg;
 static pcc_runtime_t g_rt;
 static pcc_transport_lcm_t g_lcm;
 static pcc_transport_loop_t g_loop;
 static pcc_transport_can_t g_can;
 static int64_t g_hist[HIST_US + 1];
-static volatile sig_atomic_t g_stop;
+static volatile sig_atomic_t g_stop; /* signals received */
 
 static void on_signal(int sig) {
   (void)sig;
-  g_stop = 1;
+  g_stop++;
 }
 
 static int usage_error(const char *msg, const char *arg) {
@@ -172,7 +197,8 @@ static int parse_offset(options_t *o, const char *arg) {
 static int takes_value(const char *a) {
   static const char *const names[] = {"--plan", "--arm", "--rate", "--ticks", "--lcm-url", "--stale-ticks",
                                       "--plan-timeout", "--feedforward", "--task-offset", "--can",
-                                      "--time-scale", "--commands"};
+                                      "--time-scale", "--commands", "--turns", "--stream-lead", "--ring-kib", "--plan-samples",
+                                      "--rt-priority", "--cpu", "--late-us"};
   for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
     if (strcmp(a, names[i]) == 0) return 1;
   }
@@ -193,7 +219,7 @@ static int parse_flag(options_t *o, const char *a) {
 /* A numeric option a with its value v; RUN, or the exit status of a bad value. */
 static int parse_number(options_t *o, const char *a, const char *v) {
   if (strcmp(a, "--time-scale") == 0) {
-    if (!parse_double(v, 1.0, 1000.0, &o->time_scale)) return usage_error("--time-scale: a factor in [1, 1000], got", v);
+    if (!parse_double(v, 0.01, 1000.0, &o->time_scale)) return usage_error("--time-scale: a factor in [0.01, 1000], got", v);
   } else if (strcmp(a, "--rate") == 0) {
     if (!parse_double(v, 1.0, 100000.0, &o->rate)) return usage_error("--rate: a number of Hz in [1, 100000], got", v);
   } else if (strcmp(a, "--plan-timeout") == 0) {
@@ -201,6 +227,29 @@ static int parse_number(options_t *o, const char *a, const char *v) {
       return usage_error("--plan-timeout: a number of seconds in [0.001, 86400], got", v);
     }
     o->plan_timeout_given = 1;
+  } else if (strcmp(a, "--turns") == 0) {
+    long n = 0;
+    if (strcmp(v, "forever") == 0) {
+      o->turns = PCC_TIME_LAW_FOREVER;
+    } else if (parse_long(v, 1, 1000000000L, &n)) {
+      o->turns = n;
+    } else {
+      return usage_error("--turns: a count >= 1 or forever, got", v);
+    }
+  } else if (strcmp(a, "--stream-lead") == 0) {
+    if (!parse_double(v, 0.0, 3600.0, &o->stream_lead)) return usage_error("--stream-lead: seconds in [0, 3600], got", v);
+    o->stream_opts_given = 1;
+  } else if (strcmp(a, "--ring-kib") == 0) {
+    if (!parse_long(v, 1, POOL_DOUBLES / 128, &o->ring_kib)) return usage_error("--ring-kib: KiB in [1, 16384], got", v);
+    o->stream_opts_given = 1;
+  } else if (strcmp(a, "--rt-priority") == 0) {
+    if (!parse_long(v, 1, 99, &o->rt_priority)) return usage_error("--rt-priority: a SCHED_FIFO priority in [1, 99], got", v);
+  } else if (strcmp(a, "--cpu") == 0) {
+    if (!parse_long(v, 0, CPU_SETSIZE - 1, &o->cpu)) return usage_error("--cpu: a CPU number >= 0, got", v);
+  } else if (strcmp(a, "--late-us") == 0) {
+    if (!parse_long(v, 1, 1000000L, &o->late_limit_us)) return usage_error("--late-us: microseconds >= 1, got", v);
+  } else if (strcmp(a, "--plan-samples") == 0) {
+    o->samples_path = v;
   } else if (strcmp(a, "--commands") == 0) {
     o->commands_path = v;
   } else if (strcmp(a, "--ticks") == 0) {
@@ -243,6 +292,12 @@ static int check_options(const options_t *o) {
     return usage_error("give exactly one of --plan FILE and --plan-stream (see --help)", 0);
   }
   if (o->plan_timeout_given && !o->plan_stream) return usage_error("--plan-timeout: only with --plan-stream", 0);
+  if (o->samples_path && (o->plan_stream || (o->turns == PCC_TIME_LAW_FOREVER))) {
+    return usage_error("--plan-samples: a plan file played a number of turns, not a stream or forever", 0);
+  }
+  if (o->stream_opts_given && !o->plan_stream) {
+    return usage_error("--stream-lead, --ring-kib: only with --plan-stream", 0);
+  }
   if (o->arm_path == 0) return usage_error("--arm FILE is required (see --help)", 0);
   if (o->can_fd && !o->can_iface) return usage_error("--can-fd: only with --can IFACE", 0);
   if (o->can_iface && (o->plan_stream || o->loopback || o->url)) {
@@ -256,6 +311,10 @@ static int parse_args(int argc, char **argv, options_t *o) {
   memset(o, 0, sizeof *o);
   o->rate = 1000.0;
   o->plan_timeout = 10.0;
+  o->stream_lead = 1.0;
+  o->ring_kib = 64;
+  o->cpu = -1;
+  o->late_limit_us = 100;
   o->time_scale = 1.0;
   o->ticks = -1;
   o->stale = 20;
@@ -302,7 +361,7 @@ static int configure(const options_t *o) {
 static void warn_moving_start(const char *plan_name) {
   pcc_plan_point_t p0;
   double v = 0.0;
-  if (pcc_plan_store_get(&g_plan, 0, &p0) == PCC_RT_OK) {
+  if (pcc_plan_player_point(&g_player, 0, &p0) == PCC_RT_OK) {
     for (int i = 0; i < g_plan.n_q; ++i) v = fmax(v, fabs(p0.q_dot[i]));
   }
   if (v > 1e-9) {
@@ -311,24 +370,98 @@ static void warn_moving_start(const char *plan_name) {
   }
 }
 
-/* The plan from the file or the stream into g_plan. */
+/* The player on the plan once its header came; PCC_RT_ERR_ARG for --turns on a plan that is not
+ * periodic. */
+static int start_player(const options_t *o) {
+  if (g_have_player) return PCC_RT_OK;
+  const int err = pcc_plan_player_init(&g_player, &g_plan, o->turns);
+  if (err == PCC_RT_OK) g_have_player = 1;
+  return err;
+}
+
+static const options_t *g_opts; /* for stream_ready */
+
+/* A streamed plan may start: the header came, and the knots reach the lead or all arrived. */
+static int stream_ready(void *user) {
+  (void)user;
+  if (!g_plan.have_header || start_player(g_opts) != PCC_RT_OK) return g_plan.have_header;
+  const int64_t lead = (int64_t)llround(g_opts->stream_lead * 1e6 / (double)g_plan.dt_us);
+  /* --check: every knot and the CRC over them, not only the start */
+  if (g_opts->check_only) return g_plan.complete;
+  return g_plan.complete || pcc_plan_player_covers(&g_player, lead > 1 ? lead : 1);
+}
+
+/* The plan from the file, or the start of the stream, into g_plan, and the player on it. */
 static int load_plan(const options_t *o, int64_t dt_us, const char *plan_name) {
-  /* a refused init is reported, with its reason, by the load that follows */
-  (void)pcc_plan_store_init(&g_plan, &g_cfg.arm, g_cfg.name, g_cfg.tick.m_p, dt_us, g_pool, POOL_DOUBLES);
+  /* a streamed plan's ring, else the whole pool; a refused init is reported, with its reason,
+   * by the load that follows */
+  const size_t pool = o->plan_stream ? (size_t)o->ring_kib * 1024u / sizeof(double) : POOL_DOUBLES;
+  (void)pcc_plan_store_init(&g_plan, &g_cfg.arm, g_cfg.name, g_cfg.tick.m_p, dt_us, g_pool, pool);
   if (o->plan_stream) {
-    /* load, then play: nothing is ticked out before the whole plan arrived and its CRC matched */
+    g_opts = o;
     (void)pcc_plan_stream_init(&g_stream, &g_plan); /* both are static: never refused */
-    const int err = pcc_plan_stream_receive_lcm(&g_stream, o->url, (int64_t)llround(o->plan_timeout * 1000.0));
+    if (pcc_plan_stream_lcm_open(&g_stream_lcm, &g_stream, o->url) != PCC_RT_OK) {
+      fprintf(stderr, "pcc-rt: %s\n", g_stream_lcm.why);
+      return 1;
+    }
+    const int err = pcc_plan_stream_lcm_wait(&g_stream_lcm, stream_ready, 0, (int64_t)llround(o->plan_timeout * 1000.0));
     if (err != PCC_RT_OK) {
-      fprintf(stderr, "pcc-rt: %s\n", g_stream.why);
+      fprintf(stderr, "pcc-rt: %s\n", err == PCC_RT_ERR_IO ? g_stream_lcm.why : g_stream.why);
       return err == PCC_RT_ERR_IO ? 1 : 2;
     }
   } else if (pcc_plan_file_load(&g_plan, o->plan_path) != PCC_RT_OK) {
     fprintf(stderr, "pcc-rt: %s: %s\n", o->plan_path, g_plan.why);
     return 2;
   }
+  if (start_player(o) != PCC_RT_OK) {
+    fprintf(stderr, "pcc-rt: --turns: %s holds a plan that is not periodic (it plays its %lld passes)\n", plan_name,
+            (long long)g_plan.turns);
+    return 2;
+  }
   if (g_cfg.tick.feedforward == PCC_TICK_FF_DYNAMIC) warn_moving_start(plan_name);
   return RUN;
+}
+
+/* --plan-samples: every tick of the plan as the player gives it, CSV (complete, or none). */
+static int write_samples(const char *path) {
+  FILE *f = fopen(path, "w");
+  if (f == 0) {
+    fprintf(stderr, "pcc-rt: --plan-samples: cannot create %s\n", path);
+    return 2;
+  }
+  const int n = g_plan.n_q, m = g_plan.m_x, n_p = n / 2;
+  static const char *const groups[] = {"q", "qd", "qdd"};
+  fputs("tick,tau,s,t", f);
+  for (int g = 0; g < 3; ++g) {
+    for (int i = 0; i < n; ++i) fprintf(f, ",%s_%c%d", groups[g], i < n_p ? 'p' : 'c', i % n_p + 1);
+  }
+  for (int i = 0; i < m; ++i) fprintf(f, ",x_%d", i + 1);
+  for (int i = 0; i < m; ++i) fprintf(f, ",xd_%d", i + 1);
+  for (int i = 0; i < n; ++i) fprintf(f, ",phi_%c%d", i < n_p ? 'p' : 'c', i % n_p + 1);
+  fputc('\n', f);
+  int err = PCC_RT_OK;
+  for (int64_t k = 0; k <= g_player.last && err == PCC_RT_OK; ++k) {
+    pcc_plan_point_t p;
+    double phi[PCC_MAX_Q];
+    err = pcc_plan_player_point(&g_player, k, &p);
+    if (err == PCC_RT_OK && pcc_actuator_map(&g_cfg.arm, p.q, phi) != PCC_OK) err = PCC_RT_ERR_CORE;
+    if (err != PCC_RT_OK) break;
+    fprintf(f, "%lld,%.17g,%.17g,%.17g", (long long)k, p.tau, p.s, p.t);
+    const double *vals[] = {p.q, p.q_dot, p.q_ddot};
+    for (int g = 0; g < 3; ++g) {
+      for (int i = 0; i < n; ++i) fprintf(f, ",%.17g", vals[g][i]);
+    }
+    for (int i = 0; i < m; ++i) fprintf(f, ",%.17g", p.x[i]);
+    for (int i = 0; i < m; ++i) fprintf(f, ",%.17g", p.x_dot[i]);
+    for (int i = 0; i < n; ++i) fprintf(f, ",%.17g", phi[i]);
+    fputc('\n', f);
+  }
+  if (fclose(f) != 0 || err != PCC_RT_OK) {
+    remove(path);
+    fprintf(stderr, "pcc-rt: --plan-samples: %s\n", err != PCC_RT_OK ? pcc_rt_strerror(err) : "write failed");
+    return err != PCC_RT_OK ? 2 : 1;
+  }
+  return 0;
 }
 
 /* The plant's transport: loopback, CAN or LCM. */
@@ -358,7 +491,7 @@ static int init_runtime(const options_t *o, int64_t dt_us, const char *plan_name
     fprintf(stderr, "pcc-rt: %s: the arm's %d joints do not fit the CAN protocol\n", o->arm_path, g_cfg.arm.n_joints);
     return 2;
   }
-  const int err = pcc_runtime_init(&g_rt, &g_plan, &g_cfg.tick, &sup, *ops, *ctx);
+  const int err = pcc_runtime_init(&g_rt, &g_player, &g_cfg.tick, &sup, *ops, *ctx);
   if (err != PCC_RT_OK) {
     fprintf(stderr, "pcc-rt: %s: the plan's first configuration is not admissible for the arm (%s)\n", plan_name,
             pcc_rt_strerror(err));
@@ -368,6 +501,36 @@ static int init_runtime(const options_t *o, int64_t dt_us, const char *plan_name
     /* as if a pcc.task_offset_t had arrived before the first tick; a later one replaces it */
     g_rt.have_offset = 1;
     for (int i = 0; i < o->n_offset; ++i) g_rt.offset[i] = o->offset[i];
+  }
+  if (o->plan_stream) g_rt.lead_ticks = (int64_t)llround(o->stream_lead * 1e6 / (double)dt_us);
+  return RUN;
+}
+
+/* What real-time deployments expect of the process: memory locked (no page faults from paging
+ * in the loop), the stack prefaulted, optionally SCHED_FIFO and a CPU of its own. A refused lock
+ * or priority is reported and the run goes on (an unprivileged host); the counters in the end
+ * line show what it cost. */
+static int realtime_setup(const options_t *o) {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    fprintf(stderr, "pcc-rt: warning: memory not locked (%s): page faults may reach the loop\n", strerror(errno));
+  }
+  volatile unsigned char stack[256 * 1024];
+  for (size_t i = 0; i < sizeof stack; i += 4096) stack[i] = 0;
+  if (o->cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET((int)o->cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+      fprintf(stderr, "pcc-rt: --cpu %ld: %s\n", o->cpu, strerror(errno));
+      return 1;
+    }
+  }
+  if (o->rt_priority > 0) {
+    struct sched_param sp = {.sched_priority = (int)o->rt_priority};
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+      fprintf(stderr, "pcc-rt: --rt-priority %ld: %s\n", o->rt_priority, strerror(errno));
+      return 1;
+    }
   }
   return RUN;
 }
@@ -397,7 +560,12 @@ static void timed_tick(int64_t *next, int64_t period_ns, int64_t dt_us, loop_sta
   }
   const int64_t wake = now_ns();
   const int64_t late = wake - *next;
+  (void)pcc_plan_stream_lcm_poll(&g_stream_lcm, STREAM_FRAMES_PER_TICK);
+  const int64_t played = g_rt.plan_index;
   s->state = pcc_runtime_process(&g_rt, dt_us);
+  if (g_rt.plan_index != played && g_rt.tick.task_error > s->task_error_max) s->task_error_max = g_rt.tick.task_error;
+  if (g_rt.tick.clamped != 0) s->clamped_ticks++;
+  if (late > s->late_limit_ns) s->late_wakeups++;
   const int64_t done = now_ns();
   const int64_t compute = done - wake;
   pcc_runtime_timing(&g_rt, (int32_t)(compute / 1000), (int32_t)(late / 1000), done > *next + period_ns);
@@ -409,13 +577,47 @@ static void timed_tick(int64_t *next, int64_t period_ns, int64_t dt_us, loop_sta
   if (done - *next > 10 * period_ns) *next = done; /* far behind: skip, do not burst */
 }
 
-/* Ticks until --ticks, the plan's end, FAULT, an error or a signal. */
+/* A streamed plan that stalled: a refused knot, or nothing new for --plan-timeout while the
+ * runtime waits for it. Returns 1 (and says why) when the loop must end. */
+static int stream_stalled(const options_t *o, int64_t *seen, int64_t *since_ns) {
+  if (!o->plan_stream || g_stream.state == PCC_STREAM_COMPLETE) return 0;
+  if (g_stream.state == PCC_STREAM_FAILED) {
+    fprintf(stderr, "pcc-rt: %s\n", g_stream.why);
+    return 1;
+  }
+  const int64_t now = now_ns();
+  if (g_stream.progress != *seen || !g_rt.dry) {
+    *seen = g_stream.progress;
+    *since_ns = now;
+    return 0;
+  }
+  if (now - *since_ns < (int64_t)llround(o->plan_timeout * 1e9)) return 0;
+  (void)pcc_plan_stream_timeout(&g_stream, (int64_t)llround(o->plan_timeout * 1000.0));
+  fprintf(stderr, "pcc-rt: %s\n", g_stream.why);
+  return 1;
+}
+
+/* Ticks until --ticks, the plan's end, FAULT, an error, a stalled stream or a signal (a periodic
+ * plan: the first signal stops it at rest where a pass ends). */
 static loop_stats_t run_loop(const options_t *o, int64_t dt_us) {
   /* --time-scale K: the same ticks, K times slower on the wall clock */
   const int64_t period_ns = (int64_t)llround((double)dt_us * 1000.0 * o->time_scale);
-  loop_stats_t s = {0, 0, 0, PCC_SUP_INIT};
-  int64_t next = now_ns();
-  while (!g_stop && (o->ticks < 0 || s.ticks < o->ticks)) {
+  loop_stats_t s;
+  memset(&s, 0, sizeof s);
+  s.state = PCC_SUP_INIT;
+  s.late_limit_ns = o->late_limit_us * 1000;
+  struct rusage ru0, ru1;
+  getrusage(RUSAGE_SELF, &ru0);
+  int64_t next = now_ns(), seen = g_stream.progress, since = next;
+  int stopping = 0;
+  while ((o->ticks < 0 || s.ticks < o->ticks)) {
+    if (g_stop && (!g_plan.periodic || g_stop > 1 || g_rt.sup.state != PCC_SUP_RUN)) break;
+    if (g_stop && !stopping) {
+      stopping = 1;
+      const int64_t last = pcc_plan_player_stop(&g_player, g_rt.plan_index);
+      fprintf(stderr, "pcc-rt: stopping: at rest in %.3f s, after %lld passes\n",
+              (double)(last - g_rt.plan_index) * (double)dt_us * 1e-6, (long long)g_player.law.turns);
+    }
     timed_tick(&next, period_ns, dt_us, &s);
     if (g_commands) {
       fprintf(g_commands, "%lld %d", (long long)g_rt.tick_count, s.state);
@@ -423,8 +625,15 @@ static loop_stats_t run_loop(const options_t *o, int64_t dt_us) {
       fputc('\n', g_commands);
     }
     if (s.state < 0 || s.state == PCC_SUP_FAULT) break;
-    if (o->ticks < 0 && g_rt.plan_index >= g_plan.sample_count - 1) break;
+    if (stream_stalled(o, &seen, &since)) {
+      s.stream_failed = 1;
+      break;
+    }
+    if (o->ticks < 0 && g_rt.plan_index >= g_player.last) break;
   }
+  getrusage(RUSAGE_SELF, &ru1);
+  s.minor_faults = ru1.ru_minflt - ru0.ru_minflt;
+  s.major_faults = ru1.ru_majflt - ru0.ru_majflt;
   return s;
 }
 
@@ -451,12 +660,15 @@ static void report_can(const char *iface) {
 /* The end line: ticks, state, plan index, task error, compute time, lateness, counters. */
 static void report(const loop_stats_t *s) {
   const int64_t n = s->ticks;
-  printf("pcc-rt: ticks %lld state %s plan_index %lld task_error %.3g compute_us mean %.1f p99 %lld "
-         "max %d late_us max %lld deadline_misses %lld bad_frames %lld core_err %d\n",
-         (long long)n, state_name(s->state), (long long)g_rt.plan_index, g_rt.tick.task_error,
+  printf("pcc-rt: ticks %lld state %s plan_index %lld plan_s %.6f task_error %.3g task_error_max %.3g compute_us mean "
+         "%.1f p99 %lld max %d late_us max %lld late_wakeups %lld deadline_misses %lld page_faults minor %lld major %lld "
+         "clamped_ticks %lld bad_frames %lld dry_ticks %lld core_err %d\n",
+         (long long)n, state_name(s->state), (long long)g_rt.plan_index, g_rt.cur.s, g_rt.tick.task_error,
+         s->task_error_max,
          n ? (double)s->compute_sum_ns / (double)n / 1000.0 : 0.0, (long long)percentile_us(0.99, n),
-         g_rt.compute_max_us, (long long)(s->late_max_ns / 1000), (long long)g_rt.deadline_misses,
-         (long long)g_rt.bad_frames, g_rt.tick.core_err);
+         g_rt.compute_max_us, (long long)(s->late_max_ns / 1000), (long long)s->late_wakeups,
+         (long long)g_rt.deadline_misses, (long long)s->minor_faults, (long long)s->major_faults,
+         (long long)s->clamped_ticks, (long long)g_rt.bad_frames, (long long)g_rt.dry_ticks, g_rt.tick.core_err);
 }
 
 int main(int argc, char **argv) {
@@ -469,9 +681,19 @@ int main(int argc, char **argv) {
   const pcc_transport_ops_t *ops = 0;
   void *ctx = 0;
   if (rc == RUN) rc = init_runtime(&o, dt_us, plan_name, &ops, &ctx);
+  if (rc == RUN && o.samples_path) return write_samples(o.samples_path);
   if (rc == RUN && o.check_only) {
-    printf("pcc-rt: %s%s ok: %lld samples at %lld us, arm '%s'\n", o.plan_stream ? "" : "plan ", plan_name,
-           (long long)g_plan.sample_count, (long long)dt_us, g_cfg.name);
+    char passes[48], ticks[48];
+    if (g_player.law.turns == PCC_TIME_LAW_FOREVER) {
+      snprintf(passes, sizeof passes, "passes without end");
+      snprintf(ticks, sizeof ticks, "until stopped");
+    } else {
+      snprintf(passes, sizeof passes, "%lld passes", (long long)g_player.law.turns);
+      snprintf(ticks, sizeof ticks, "%lld ticks", (long long)(g_player.last + 1));
+    }
+    printf("pcc-rt: %s%s ok: %lld knots, %s%s of %.6g s, ramps %.6g s, %s at %lld us, arm '%s'\n",
+           o.plan_stream ? "" : "plan ", plan_name, (long long)g_plan.knot_count, g_plan.periodic ? "periodic, " : "",
+           passes, g_plan.pass_s, g_plan.ramp_s, ticks, (long long)dt_us, g_cfg.name);
     return 0;
   }
   if (rc == RUN && o.commands_path != 0) {
@@ -481,15 +703,18 @@ int main(int argc, char **argv) {
       rc = 2;
     }
   }
+  if (rc == RUN) rc = realtime_setup(&o);
   if (rc == RUN) rc = start_realtime(&o, dt_us, ops, ctx);
   if (rc != RUN) return rc;
   const loop_stats_t s = run_loop(&o, dt_us);
   ops->close(ctx);
+  pcc_plan_stream_lcm_close(&g_stream_lcm);
   if (g_commands && fclose(g_commands) != 0) {
     fprintf(stderr, "pcc-rt: --commands: cannot write %s\n", o.commands_path);
     return 1;
   }
   report(&s);
   if (o.can_iface) report_can(o.can_iface);
+  if (s.stream_failed) return 2;
   return s.state == PCC_SUP_FAULT || s.state < 0 ? 1 : 0;
 }

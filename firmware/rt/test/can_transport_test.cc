@@ -129,7 +129,7 @@ struct CanLoop : ::testing::Test {
     plant.Init(sv[1], mode, fx.cfg.arm.n_joints);
     pcc_sup_cfg_t sup;
     pcc_sup_cfg_default(&sup);
-    ASSERT_EQ(pcc_runtime_init(&rt, &fx.plan, &fx.cfg.tick, &sup, &kRecordingOps, &can), PCC_RT_OK);
+    ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &kRecordingOps, &can), PCC_RT_OK);
     g_sent = &sent;
   }
   void TearDown() override {
@@ -170,11 +170,11 @@ double Lsb(pcc_can_mode_t mode, int vsa) { return pcc_can_field_lsb(pcc_can_fiel
 
 TEST_F(CanLoop, PlaysThePlanWithCommandsWithinTheCodecsQuantization) {
   Start(PCC_CAN_CLASSIC);
-  const int ticks = static_cast<int>(fx.plan.sample_count) + 100;
+  const int ticks = static_cast<int>((fx.player.last + 1)) + 100;
   for (int k = 0; k < ticks; ++k) ASSERT_GE(Tick(), 0);
   EXPECT_EQ(rt.sup.state, PCC_SUP_RUN);
   EXPECT_EQ(rt.bad_frames, 0);
-  EXPECT_EQ(rt.plan_index, fx.plan.sample_count - 1);
+  EXPECT_EQ(rt.plan_index, fx.player.last);
   int64_t matched = 0;
   // classic: phi_p LSB 2^-13, phi_c LSB 2^-15 rad; the larger half-LSB bounds both
   const double diff = MaxCmdDiff(sent, plant.cmds, &matched);

@@ -51,7 +51,7 @@ TEST(LcmTransport, MemqRoundTripWithATaskOffset) {
   pcc_sup_cfg_t sup;
   pcc_sup_cfg_default(&sup);
   pcc_runtime_t rt;
-  ASSERT_EQ(pcc_runtime_init(&rt, &fx.plan, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm),
+  ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm),
             PCC_RT_OK);
   pcc_task_offset_t off{};
   off.seq = 1;

@@ -41,6 +41,7 @@ void free(void *p) {
 
 static double g_pool[1 << 18];
 static pcc_plan_store_t g_plan;
+static pcc_plan_player_t g_player;
 static pcc_rt_config_t g_cfg;
 static pcc_runtime_t g_rt;
 static pcc_transport_loop_t g_loop;
@@ -89,7 +90,8 @@ int main(int argc, char **argv) {
   pcc_sup_cfg_t sup;
   pcc_sup_cfg_default(&sup);
   g_loop.echo = 1;
-  if (pcc_runtime_init(&g_rt, &g_plan, &g_cfg.tick, &sup, &pcc_transport_loop_ops, &g_loop) !=
+  if (pcc_plan_player_init(&g_player, &g_plan, 0) != PCC_RT_OK ||
+      pcc_runtime_init(&g_rt, &g_player, &g_cfg.tick, &sup, &pcc_transport_loop_ops, &g_loop) !=
       PCC_RT_OK) {
     fprintf(stderr, "runtime init failed\n");
     return 1;
@@ -104,7 +106,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   g_calls = 0;
-  const int64_t ticks = g_plan.sample_count + 50;
+  const int64_t ticks = g_player.last + 51;
   int state = 0;
   g_counting = 1;
   for (int64_t k = 0; k < ticks; ++k) state = pcc_runtime_process(&g_rt, 1000);

@@ -102,7 +102,7 @@ struct LoopRuntime : RtFixture {
     if (!Load()) return false;
     pcc_sup_cfg_t sup;
     pcc_sup_cfg_default(&sup);
-    return pcc_runtime_init(&rt, &plan, &cfg.tick, &sup, &pcc_transport_loop_ops, &loop) ==
+    return pcc_runtime_init(&rt, &player, &cfg.tick, &sup, &pcc_transport_loop_ops, &loop) ==
            PCC_RT_OK;
   }
   void SendState(double nan_at = 0.0, int64_t seq_override = -1) {
@@ -182,11 +182,11 @@ TEST(Runtime, PlaysThePlanToTheEndWithAnEchoPlant) {
   LoopRuntime r;
   ASSERT_TRUE(r.Start());
   r.loop.echo = 1;  // the first command (in INIT) comes back as the first state
-  const int n = static_cast<int>(r.plan.sample_count) + 10;
+  const int n = static_cast<int>((r.player.last + 1)) + 10;
   int state = -1;
   for (int i = 0; i < n; ++i) state = pcc_runtime_process(&r.rt, 1000);
   EXPECT_EQ(state, PCC_SUP_RUN);
-  EXPECT_EQ(r.rt.plan_index, r.plan.sample_count - 1);
+  EXPECT_EQ(r.rt.plan_index, r.player.last);
   EXPECT_LT(r.rt.tick.task_error, 1e-9);
   EXPECT_EQ(r.loop.sent_cmd, n);
   EXPECT_EQ(r.loop.sent_status, n);

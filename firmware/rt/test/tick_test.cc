@@ -22,15 +22,15 @@ struct PlayResult {
 PlayResult Play(RtFixture& fx, const double* dx, int from, int to, int hold_ticks = 0) {
   pcc_tick_t tk;
   pcc_plan_point_t p, next;
-  EXPECT_EQ(pcc_plan_store_get(&fx.plan, 0, &p), PCC_RT_OK);
+  p = fx.At(0);
   EXPECT_EQ(pcc_tick_init(&tk, &fx.cfg.tick, p.q), PCC_RT_OK);
   PlayResult r;
-  const int64_t last = fx.plan.sample_count - 1;
+  const int64_t last = fx.player.last;
   const double zero[PCC_MAX_Q] = {0};
   for (int64_t k = 0; k < last + hold_ticks; ++k) {
     const bool held = k >= last;
-    pcc_plan_store_get(&fx.plan, held ? last : k, &p);
-    pcc_plan_store_get(&fx.plan, held ? last : k + 1, &next);
+    p = fx.At(held ? last : k);
+    next = fx.At(held ? last : k + 1);
     const pcc_tick_ref_t ref = {p.q, held ? zero : p.q_dot, p.x, held ? zero : p.x_dot, next.q, dx, nullptr, nullptr};
     EXPECT_EQ(pcc_tick_process(&tk, &ref, 1000), PCC_RT_OK) << "tick " << k;
     if (k >= from && k < to) {
@@ -41,7 +41,7 @@ PlayResult Play(RtFixture& fx, const double* dx, int from, int to, int hold_tick
   }
   // error of the last command against the last sample
   double f[PCC_MAX_X], e[PCC_MAX_X], goal[PCC_MAX_X];
-  pcc_plan_store_get(&fx.plan, last, &p);
+  p = fx.At(last);
   for (int i = 0; i < fx.plan.m_x; ++i) goal[i] = p.x[i] + (dx ? dx[i] : 0.0);
   pcc_forward(&fx.cfg.arm, fx.cfg.tick.m_p, tk.q_cmd, f);
   pcc_task_error(fx.cfg.tick.m_p, f, goal, e);
@@ -55,11 +55,12 @@ TEST(Tick, NoOffsetCorrectionIsZeroOnAConsistentPlan) {
   RtFixture fx;
   ASSERT_TRUE(fx.Load());
   const PlayResult r = Play(fx, nullptr, 0, 1 << 30);
-  // The plan holds f(q) = x to the planner's 1e-10; the feedback K e (K = 200/s) on that
-  // residue changes qd by ~1e-5 per second (measured 7.5e-6), against planned joint rates of
-  // up to ~20 per second: a relative correction below 1e-5.
+  // The plan's interpolant holds f(q) = x to its budget (1e-9 m, 1e-8 relative compliance);
+  // the feedback K e (K = 200/s) on that residue changes qd by ~1e-4 per second (measured
+  // 7.2e-5), against planned joint rates of up to ~20 per second: a relative correction near
+  // 1e-5, and the commanded error stays far below the interpolant's.
   EXPECT_LT(r.max_error, 1e-9);
-  EXPECT_LT(r.max_correction, 5e-5);
+  EXPECT_LT(r.max_correction, 2e-4);
   EXPECT_LT(r.final_error, 1e-9);
   std::printf("no offset: %d ticks, max task error %.3g, max correction %.3g /s\n", r.ticks,
               r.max_error, r.max_correction);
@@ -87,7 +88,7 @@ TEST(Tick, RefusesNonFiniteInputsAndKeepsTheLastCommand) {
   ASSERT_TRUE(fx.Load());
   pcc_tick_t tk;
   pcc_plan_point_t p;
-  pcc_plan_store_get(&fx.plan, 0, &p);
+  p = fx.At(0);
   ASSERT_EQ(pcc_tick_init(&tk, &fx.cfg.tick, p.q), PCC_RT_OK);
   double phi[PCC_MAX_Q];
   std::copy(tk.phi_cmd, tk.phi_cmd + tk.n, phi);
@@ -107,13 +108,13 @@ TEST(Tick, CommandsStayInsideActuatorAndRateLimits) {
   for (int i = 0; i < 6; ++i) cfg.phi_rate[i] = 0.2;  // rad/s: far below what the plan needs
   pcc_tick_t tk;
   pcc_plan_point_t p;
-  pcc_plan_store_get(&fx.plan, 0, &p);
+  p = fx.At(0);
   ASSERT_EQ(pcc_tick_init(&tk, &cfg, p.q), PCC_RT_OK);
   double prev[PCC_MAX_Q];
   uint32_t clamped = 0;
   for (int64_t k = 0; k < 500; ++k) {
     std::copy(tk.phi_cmd, tk.phi_cmd + tk.n, prev);
-    pcc_plan_store_get(&fx.plan, k, &p);
+    p = fx.At(k);
     const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, nullptr, nullptr, nullptr, nullptr};
     ASSERT_EQ(pcc_tick_process(&tk, &ref, 1000), PCC_RT_OK);
     clamped |= tk.clamped;
@@ -132,8 +133,8 @@ TEST(Tick, FeedforwardModesAndMinimumCompliance) {
   RtFixture fx;
   ASSERT_TRUE(fx.Load());
   pcc_plan_point_t p, next;
-  pcc_plan_store_get(&fx.plan, 500, &p);
-  pcc_plan_store_get(&fx.plan, 501, &next);
+  p = fx.At(500);
+  next = fx.At(501);
   const double qdd[PCC_MAX_Q] = {0.3, -0.2, 0.1, 0, 0, 0};
   const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, next.q, nullptr, next.q_dot, qdd};
   const int n = 6;
@@ -185,12 +186,12 @@ TEST(Tick, HoldEasesToTheStaticCommand) {
     cfg.feedforward = ff;
     for (int i = 0; i < 6; ++i) cfg.phi_rate[i] = 0.5;  // rad/s: several hold ticks to get there
     pcc_tick_t tk;
-    pcc_plan_store_get(&fx.plan, 0, &p);
+    p = fx.At(0);
     ASSERT_EQ(pcc_tick_init(&tk, &cfg, p.q), PCC_RT_OK);
     const double qdd[PCC_MAX_Q] = {2.0, -2.0, 1.0, 0, 0, 0};
     for (int k = 0; k < 300; ++k) {
-      pcc_plan_store_get(&fx.plan, k, &p);
-      pcc_plan_store_get(&fx.plan, k + 1, &next);
+      p = fx.At(k);
+      next = fx.At(k + 1);
       const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, next.q, nullptr, next.q_dot, qdd};
       ASSERT_EQ(pcc_tick_process(&tk, &ref, 1000), PCC_RT_OK);
     }

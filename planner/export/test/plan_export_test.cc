@@ -1,5 +1,7 @@
-// Plans written and read back through LCM's event log and the generated decoders: format, task
-// consistency, smoothness, and the time law (turns, smooth start and stop) on the crank task.
+// Compact plans written and read back: through LCM's event log and the generated decoders (the
+// format), and through the runtime's own plan store, player and tick (what the runtime plays):
+// knots on the task, the interpolation budget, the time law (turns, smooth start and stop), and
+// the commanded path of the runtime's tick on the task.
 #include <gtest/gtest.h>
 #include <lcm/eventlog.h>
 #include <unistd.h>
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "export/plan_export.h"
-#include "export/time_law.h"
 #include "global/global_3r.h"
 #include "global/roadmap_3r.h"
 #include "local/instantaneous.h"
@@ -21,60 +22,18 @@
 extern "C" {
 #include "pcc_channels.h"
 #include "pcc_crc32.h"
+#include "pcc_plan_file.h"
 #include "pcc_plan_header_t.h"
-#include "pcc_plan_sample_t.h"
+#include "pcc_plan_knot_t.h"
+#include "pcc_plan_player.h"
+#include "pcc_rt_arm_file.h"
+#include "pcc_tick.h"
 }
 
 namespace pcc {
 namespace {
 
-struct PlanLog {
-  pcc_plan_header_t header{};
-  std::vector<pcc_plan_sample_t> samples;
-};
-
-// A plan read back through LCM's event log: its header and samples in order.
-PlanLog ReadPlan(const std::string& file) {
-  PlanLog plan;
-  lcm_eventlog_t* log = lcm_eventlog_create(file.c_str(), "r");
-  if (!log) return plan;
-  while (lcm_eventlog_event_t* ev = lcm_eventlog_read_next_event(log)) {
-    if (std::strcmp(ev->channel, PCC_CH_PLAN_HEADER) == 0) {
-      pcc_plan_header_t_decode(ev->data, 0, ev->datalen, &plan.header);
-    } else {
-      pcc_plan_sample_t s;
-      if (pcc_plan_sample_t_decode(ev->data, 0, ev->datalen, &s) >= 0) plan.samples.push_back(s);
-    }
-    lcm_eventlog_free_event(ev);
-  }
-  lcm_eventlog_destroy(log);
-  return plan;
-}
-
-std::vector<VectorXd> JointPath(const std::vector<pcc_plan_sample_t>& samples, int n) {
-  std::vector<VectorXd> q;
-  for (const auto& s : samples) q.push_back(Eigen::Map<const VectorXd>(s.q, n));
-  return q;
-}
-
 VectorXd Vec(const double* v, int n) { return Eigen::Map<const VectorXd>(v, n); }
-
-// (q[k+2] - 3 q[k+1] + 3 q[k] - q[k-1]) / dt^3, k = 1 .. size - 3: the jerk a runtime gets
-// from its plan, centred between samples k and k+1.
-std::vector<VectorXd> ThirdDifferences(const std::vector<VectorXd>& q, double dt) {
-  std::vector<VectorXd> d3;
-  for (size_t k = 1; k + 2 < q.size(); ++k) d3.push_back((q[k + 2] - 3 * q[k + 1] + 3 * q[k] - q[k - 1]) / (dt * dt * dt));
-  return d3;
-}
-
-// Largest |d3| and largest change of d3 between neighbours over d3[from, to).
-void ThirdDifferenceRange(const std::vector<VectorXd>& d3, size_t from, size_t to, double* max, double* change) {
-  *max = *change = 0.0;
-  for (size_t k = from; k < to && k < d3.size(); ++k) {
-    *max = std::max(*max, d3[k].lpNorm<Eigen::Infinity>());
-    if (k > from) *change = std::max(*change, (d3[k] - d3[k - 1]).lpNorm<Eigen::Infinity>());
-  }
-}
 
 // A plan file of this test's own: ctest runs tests side by side.
 std::string TempPlanFile() {
@@ -82,14 +41,61 @@ std::string TempPlanFile() {
          std::to_string(getpid()) + ".lcm";
 }
 
-// The plan of `path` written with `exec` and read back.
-PlanLog Export(const Model& model, const TaskPath& task, VelocitySolver* solver, const PathResult& path,
-               const ExecutionSpec& exec, double task_tol) {
+// A plan file loaded by the runtime's store and played tick by tick by its player.
+struct Played {
+  pcc_plan_store_t store{};
+  std::vector<double> pool = std::vector<double>(1 << 22);
+  std::vector<pcc_plan_point_t> points;
+  PlanExportInfo info;
+};
+
+std::unique_ptr<Played> Play(const std::string& file, const Model& model, long dt_us, int64_t turns = 0) {
+  auto p = std::make_unique<Played>();
+  pcc_plan_store_init(&p->store, &model.arm(), model.arm_name().c_str(), model.m_p(), dt_us, p->pool.data(), p->pool.size());
+  EXPECT_EQ(pcc_plan_file_load(&p->store, file.c_str()), PCC_RT_OK) << p->store.why;
+  pcc_plan_player_t player;
+  EXPECT_EQ(pcc_plan_player_init(&player, &p->store, turns), PCC_RT_OK);
+  for (int64_t k = 0; k <= player.last; ++k) {
+    pcc_plan_point_t pt;
+    EXPECT_EQ(pcc_plan_player_point(&player, k, &pt), PCC_RT_OK);
+    p->points.push_back(pt);
+  }
+  return p;
+}
+
+// The plan of `path` written with `exec` and played back.
+std::unique_ptr<Played> Export(const Model& model, const TaskPath& task, VelocitySolver* solver, const PathResult& path,
+                               const ExecutionSpec& exec, double task_tol, const PlanExportOptions& opt = {}) {
   const std::string file = TempPlanFile();
-  WritePlan(file, model, task, solver, path, exec, task_tol);
-  PlanLog plan = ReadPlan(file);
+  const PlanExportInfo info = WritePlan(file, model, task, solver, path, exec, task_tol, -1, opt);
+  auto p = Play(file, model, info.dt_us);
+  p->info = info;
   std::remove(file.c_str());
-  return plan;
+  return p;
+}
+
+// The runtime's tick (the arm file's gain 200/s, actuator weights, static feedforward) over the
+// played plan; the largest task position error and relative compliance error of its commanded
+// q_cmd against the task x(t) itself at every tick.
+void Command(const Model& model, const TaskPath& task, const char* arm_file, const std::vector<pcc_plan_point_t>& pts,
+             double* position, double* compliance) {
+  static pcc_rt_config_t cfg;
+  char why[256];
+  ASSERT_EQ(pcc_rt_arm_file_load(arm_file, &cfg, why, sizeof why), PCC_RT_OK) << why;
+  cfg.tick.feedforward = PCC_TICK_FF_STATIC;
+  static pcc_tick_t tk;
+  ASSERT_EQ(pcc_tick_init(&tk, &cfg.tick, pts[0].q), PCC_RT_OK);
+  const int m_p = model.m_p(), m_c = model.m() - m_p;
+  *position = *compliance = 0.0;
+  for (size_t k = 0; k + 1 < pts.size(); ++k) {
+    const pcc_plan_point_t &p = pts[k], &next = pts[k + 1];
+    const pcc_tick_ref_t ref = {p.q, p.q_dot, p.x, p.x_dot, next.q, nullptr, next.q_dot, next.q_ddot};
+    ASSERT_EQ(pcc_tick_process(&tk, &ref, 1000), PCC_RT_OK) << "tick " << k;
+    const VectorXd x = task.X(next.t);
+    const VectorXd e = model.TaskError(Vec(tk.q_cmd, model.n()), x);
+    *position = std::max(*position, e.head(m_p).norm());
+    *compliance = std::max(*compliance, e.tail(m_c).norm() / x.tail(m_c).norm());
+  }
 }
 
 // The block task of sec. 2.5 (elbow up, psi = 0) and its instantaneous path.
@@ -106,14 +112,17 @@ struct Block {
   }
 };
 
-TEST(PlanExport, RoundTripWithCrcAndTaskConsistency) {
+// The file as written: header, knots in order with their own CRC, the CRC over them; each knot
+// on the task to the planner's tolerance, to first order (J q' = x') and to second order
+// (J q'' + (dJ/dt) q' = x'').
+TEST(PlanExport, KnotsRoundTripWithCrcAndTaskConsistencyToSecondOrder) {
   Block b(2.0, 500.0);
   const Model& model = b.model;
   ASSERT_EQ(b.path.status, PathStatus::kCompleted);
   const std::string file = TempPlanFile();
   const PlanExportInfo info = WritePlan(file, model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11);
-  EXPECT_EQ(info.sample_count, 1001);
   EXPECT_EQ(info.dt_us, 2000);
+  EXPECT_FALSE(info.periodic);
 
   lcm_eventlog_t* log = lcm_eventlog_create(file.c_str(), "r");
   ASSERT_NE(log, nullptr);
@@ -124,106 +133,58 @@ TEST(PlanExport, RoundTripWithCrcAndTaskConsistency) {
   ASSERT_GE(pcc_plan_header_t_decode(ev->data, 0, ev->datalen, &h), 0);
   lcm_eventlog_free_event(ev);
   EXPECT_EQ(h.format_version, PCC_PLAN_HEADER_T_FORMAT_VERSION);
-  EXPECT_EQ(h.sample_count, 1001);
+  EXPECT_EQ(h.knot_count, info.knot_count);
   EXPECT_EQ(h.n_q, 6);
   EXPECT_EQ(h.m_x, 5);
+  EXPECT_EQ((h.periodic), 0);
+  EXPECT_EQ(h.s_end, 1.0);
+  EXPECT_EQ(h.turns, 1);
+  EXPECT_EQ(h.pass_s, 2.0);
+  EXPECT_EQ(h.duration_s, 2.0);
   EXPECT_EQ(static_cast<uint32_t>(h.arm_crc32), pcc_arm_crc32(&model.arm()));
   EXPECT_STREQ(reinterpret_cast<const char*>(h.arm_name), "anthropomorphic-3r");
+  EXPECT_EQ(h.interp_position, info.interp_position);
   uint32_t crc = 0;
   long count = 0;
-  double max_err = 0.0;
+  double prev_s = -1.0, max_err = 0.0, max_tangent = 0.0, max_second = 0.0;
   while ((ev = lcm_eventlog_read_next_event(log)) != nullptr) {
-    EXPECT_STREQ(ev->channel, PCC_CH_PLAN_SAMPLE);
+    EXPECT_STREQ(ev->channel, PCC_CH_PLAN_KNOT);
     crc = pcc_crc32_update(crc, ev->data, ev->datalen);
-    pcc_plan_sample_t s;
-    ASSERT_GE(pcc_plan_sample_t_decode(ev->data, 0, ev->datalen, &s), 0);
-    EXPECT_EQ(s.index, count);
-    EXPECT_EQ(s.utime, count * 2000);
-    EXPECT_EQ(ev->timestamp, s.utime);
-    const VectorXd q = Eigen::Map<const VectorXd>(s.q, 6);
-    const VectorXd x = Eigen::Map<const VectorXd>(s.x, 5);
+    const uint8_t* d = static_cast<const uint8_t*>(ev->data);
+    const uint32_t own = (uint32_t(d[ev->datalen - 4]) << 24) | (uint32_t(d[ev->datalen - 3]) << 16) |
+                         (uint32_t(d[ev->datalen - 2]) << 8) | d[ev->datalen - 1];
+    EXPECT_EQ(pcc_crc32_update(0, d, ev->datalen - 4), own);
+    pcc_plan_knot_t k;
+    ASSERT_GE(pcc_plan_knot_t_decode(ev->data, 0, ev->datalen, &k), 0);
+    EXPECT_EQ(k.index, count);
+    EXPECT_GT(k.s, prev_s);
+    EXPECT_EQ(static_cast<uint32_t>(k.crc32), own);
+    ASSERT_EQ(k.n_v, 3 * (6 + 5));
+    prev_s = k.s;
+    const VectorXd q = Vec(k.v, 6), qs = Vec(k.v + 6, 6), qss = Vec(k.v + 12, 6);
+    const VectorXd x = Vec(k.v + 18, 5), xs = Vec(k.v + 23, 5), xss = Vec(k.v + 28, 5);
     max_err = std::max(max_err, model.TaskError(q, x).norm());
-    // the actuator reference is h(q)
-    EXPECT_LT((Eigen::Map<const VectorXd>(s.phi, 6) - model.Actuator(q)).norm(), 1e-12);
-    // the plan velocity realizes the task velocity: J q_dot = x_dot
-    const VectorXd qd = Eigen::Map<const VectorXd>(s.q_dot, 6);
-    EXPECT_LT((model.Jacobian(q) * qd - Eigen::Map<const VectorXd>(s.x_dot, 5)).norm(), 1e-9);
+    const MatrixXd J = model.Jacobian(q);
+    max_tangent = std::max(max_tangent, (J * qs - xs).norm() / xs.norm());
+    // d^2/dt^2 f(q(t)) = J q'' + (dJ/dt) q', the latter by central differences (1e-6 step:
+    // truncation and rounding near 1e-8 of |x''|)
+    const double eps = 1e-6;
+    const VectorXd curv = (model.Jacobian(q + eps * qs) - model.Jacobian(q - eps * qs)) * qs / (2 * eps);
+    max_second = std::max(max_second, (J * qss + curv - xss).norm() / std::max(xss.norm(), 1.0));
+    pcc_plan_knot_t_decode_cleanup(&k);
     ++count;
     lcm_eventlog_free_event(ev);
   }
   lcm_eventlog_destroy(log);
   std::remove(file.c_str());
-  EXPECT_EQ(count, 1001);
-  EXPECT_EQ(crc, static_cast<uint32_t>(h.samples_crc32));
+  EXPECT_EQ(count, info.knot_count);
+  EXPECT_EQ(prev_s, 1.0);
+  EXPECT_EQ(crc, static_cast<uint32_t>(h.knots_crc32));
   EXPECT_LT(max_err, 1e-10);
-}
-
-// The runtime differences the plan's q up to three times, so q must be a smooth function of t:
-// the projection of every sample converges to rounding. Stopped at the task tolerance, it left
-// isolated steps of up to 3.8e-8 rad in q_c3 of this plan, and the largest change of the third
-// difference from one sample to the next was 115 rad/s^3 against a largest value of 675 (17 %,
-// measured); converged, that change is 0.9 % (measured), what a smooth q''' gives at 1 ms.
-TEST(PlanExport, ProjectedSamplesAreSmoothEnoughToDifference) {
-  Block b(10.0, 1000.0);
-  ASSERT_EQ(b.path.status, PathStatus::kCompleted);
-  const PlanLog plan = Export(b.model, *b.spec.path, &b.solver, b.path, b.spec.execution, b.spec.integrator.task_tol);
-  const std::vector<VectorXd> q = JointPath(plan.samples, b.model.n());
-  ASSERT_EQ(q.size(), 10001u);
-  const std::vector<VectorXd> d3 = ThirdDifferences(q, 1e-3);
-  double d3_max, change_max;
-  ThirdDifferenceRange(d3, 0, d3.size(), &d3_max, &change_max);
-  EXPECT_LT(change_max, 0.05 * d3_max) << "third differences: max " << d3_max << ", max change " << change_max;
-}
-
-TEST(TimeLaw, ClosedFormIsTheIntegralOfTheSpeed) {
-  ExecutionSpec e;
-  e.duration_s = 4.0;
-  e.turns = 3;
-  e.ramp_s = 2.0;
-  const TimeLaw law(e);
-  ASSERT_EQ(law.total_s(), 14.0);  // N D + R
-  EXPECT_EQ(law.Progress(0.0), 0.0);
-  EXPECT_EQ(law.Progress(law.total_s()), 3.0);
-  EXPECT_EQ(law.Speed(0.0), 0.0);
-  EXPECT_EQ(law.Speed(law.total_s()), 0.0);
-  EXPECT_EQ(law.Speed(7.0), 1.0);
-  EXPECT_EQ(law.Rate(7.0), 0.25);
-  // s(tau) = integral of sigma / D, by Simpson's rule on a grid that has the joins as nodes
-  // (truncation ~1e-19 per panel; the running sum of 7e4 panels rounds to ~2e-12)
-  const int steps = 140000;
-  const double h = law.total_s() / steps;
-  double s = 0.0, worst = 0.0;
-  for (int k = 0; k < steps; k += 2) {
-    const double a = k * h;
-    s += h / 3.0 * (law.Rate(a) + 4.0 * law.Rate(a + h) + law.Rate(a + 2.0 * h));
-    worst = std::max(worst, std::abs(s - law.Progress(a + 2.0 * h)));
-  }
-  EXPECT_LT(worst, 1e-11);
-}
-
-// S rises from 0 to 1 with S', S'' and S''' zero at both ends: S(u) = 35 u^4 + O(u^5) near 0
-// and, by the symmetry S(1 - u) = 1 - S(u), the same near 1. Its integral over [0, 1] is 1/2.
-TEST(TimeLaw, SmoothstepStartsAndEndsWithThreeVanishingDerivatives) {
-  EXPECT_EQ(TimeLaw::Smoothstep(0.0), 0.0);
-  EXPECT_EQ(TimeLaw::Smoothstep(1.0), 1.0);
-  EXPECT_EQ(TimeLaw::SmoothstepIntegral(1.0), 0.5);
-  for (double u = 0.0; u <= 1.0; u += 1.0 / 64) {
-    EXPECT_NEAR(TimeLaw::Smoothstep(u) + TimeLaw::Smoothstep(1.0 - u), 1.0, 1e-15);
-  }
-  for (double u : {1e-3, 1e-4}) EXPECT_NEAR(TimeLaw::Smoothstep(u) / std::pow(u, 4), 35.0, 84.0 * u * 1.01);
-}
-
-// Without a ramp and with one turn the law is tau / D, bit for bit what the export did before.
-TEST(TimeLaw, NoRampIsFullSpeedThroughout) {
-  ExecutionSpec e;
-  e.duration_s = 2.0;
-  const TimeLaw law(e);
-  EXPECT_EQ(law.total_s(), 2.0);
-  for (long k = 0; k <= 1000; ++k) {
-    const double tau = static_cast<double>(k) * 2000 * 1e-6;
-    EXPECT_EQ(law.Progress(tau), std::min(1.0, tau / 2.0));
-    EXPECT_EQ(law.Speed(tau), 1.0);
-  }
+  EXPECT_LT(max_tangent, 1e-9);
+  EXPECT_LT(max_second, 1e-6);
+  std::printf("block, 2 s: %ld knots, %ld bytes; knots on the task to %.3g, J q' = x' to %.3g, second order to %.3g\n",
+              info.knot_count, info.bytes, max_err, max_tangent, max_second);
 }
 
 // The crank task of sec. 4.6, its instantaneous path (no end condition, so it does not close:
@@ -248,12 +209,15 @@ struct Crank {
     }
     return global_;
   }
-  // The plan of `path` with these turns and ramp, read back.
-  PlanLog Plan(const PathResult& path, int turns, double ramp_s) {
+  // The plan of `path` with these turns and ramp, played back.
+  std::unique_ptr<Played> Plan(const PathResult& path, int turns, double ramp_s, bool unroll = false) {
     ExecutionSpec e = spec.execution;
     e.turns = turns;
     e.ramp_s = ramp_s;
-    return Export(model, *spec.path, &solver, path, e, spec.integrator.task_tol);
+    PlanExportOptions opt;
+    opt.periodic = true;
+    opt.unroll = unroll;
+    return Export(model, *spec.path, &solver, path, e, spec.integrator.task_tol, opt);
   }
 
  private:
@@ -265,182 +229,165 @@ Crank& SharedCrank() {
   return crank;
 }
 
-// Three turns of the global crank path with 2 s ramps (D = 4 s): 14 s, from rest to rest,
-// periodic at full speed, and q_dot the time derivative of the exported q.
-TEST(PlanExport, ThreeTurnsOfThePeriodicCrankFromRestToRest) {
+// Three turns of the global crank path with 2 s ramps (D = 4 s): one periodic pass of knots,
+// 14 s from rest to rest, periodic at full speed, on the task within the interpolation budget,
+// within the joint budget of the planned path, and q_dot the time derivative of the played q.
+TEST(PlanExport, ThreeTurnsOfThePeriodicCrankFromOnePassOfKnots) {
   Crank& c = SharedCrank();
   const PathResult& global = c.Global();
   ASSERT_EQ(global.status, PathStatus::kCompleted);
   ASSERT_EQ(c.spec.execution.duration_s, 4.0);
-  const PlanLog plan = c.Plan(global, 3, 2.0);
+  const auto plan = c.Plan(global, 3, 2.0);
+  const auto& pts = plan->points;
   const int n = c.model.n(), m = c.model.m();
-  const double D = 4.0, dt = 1e-3, T = 3 * D + 2.0;
-  ASSERT_EQ(plan.samples.size(), static_cast<size_t>(std::lround(T / dt) + 1));
-  EXPECT_EQ(plan.header.sample_count, 14001);
-  EXPECT_EQ(plan.header.duration_s, T);
-  const auto& first = plan.samples.front();
-  const auto& last = plan.samples.back();
-  EXPECT_EQ(first.t, 0.0);
-  EXPECT_EQ(last.t, 1.0);
+  const double dt = 1e-3, T = 3 * 4.0 + 2.0;
+  EXPECT_TRUE(plan->info.periodic);
+  EXPECT_EQ(plan->store.periodic, 1);
+  EXPECT_EQ(plan->store.turns, 3);
+  EXPECT_EQ(plan->store.duration_s, T);
+  // the target: a turn of the demo's crank in at most 64 KiB (was 8.4 MB for three)
+  EXPECT_LE(plan->info.bytes, 64 * 1024);
+  ASSERT_EQ(pts.size(), 14001u);
+  EXPECT_EQ(pts.front().t, 0.0);
+  EXPECT_EQ(pts.back().t, 1.0);
+  EXPECT_EQ(pts.back().s, 3.0);
   // at rest at both ends, back where it started
-  EXPECT_LE(Vec(first.q_dot, n).lpNorm<Eigen::Infinity>(), 1e-12);
-  EXPECT_LE(Vec(last.q_dot, n).lpNorm<Eigen::Infinity>(), 1e-12);
-  EXPECT_LE(Vec(first.x_dot, m).lpNorm<Eigen::Infinity>(), 1e-12);
-  EXPECT_LE(Vec(last.x_dot, m).lpNorm<Eigen::Infinity>(), 1e-12);
-  EXPECT_LE((Vec(last.q, n) - Vec(first.q, n)).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LE(Vec(pts.front().q_dot, n).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE(Vec(pts.back().q_dot, n).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE(Vec(pts.back().x_dot, m).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LE((Vec(pts.back().q, n) - Vec(pts.front().q, n)).lpNorm<Eigen::Infinity>(), 1e-12);
 
-  ExecutionSpec e = c.spec.execution;
-  e.turns = 3;
-  e.ramp_s = 2.0;
-  const TimeLaw law(e);
-  double max_task_error = 0.0, max_tangent = 0.0, max_derivative = 0.0, max_period = 0.0;
-  const double delta = 1e-7;
-  for (size_t k = 0; k < plan.samples.size(); ++k) {
-    const auto& s = plan.samples[k];
-    ASSERT_GE(s.t, 0.0);
-    ASSERT_LE(s.t, 1.0);
-    const VectorXd q = Vec(s.q, n), qd = Vec(s.q_dot, n), x = Vec(s.x, m), xd = Vec(s.x_dot, m);
-    max_task_error = std::max(max_task_error, c.model.TaskError(q, x).norm());
-    // J q_dot = x_dot, relative to |x_dot|
-    max_tangent = std::max(max_tangent, (c.model.Jacobian(q) * qd - xd).norm() / std::max(xd.norm(), 1e-300));
-    // q_dot = (ds/dtau) dq/dt of the exported path: central difference of the path itself in t,
-    // delta = 1e-7: truncation (q''' delta^2 / 6) and rounding (1e-15 / delta) near 1e-8 rad
-    // per unit t, and a kink of the Hermite interpolant within delta of t (q'' jumps of up to
-    // ~20 rad per unit t^2 on this path) adds at most 20 delta / 4 = 5e-7
-    if (k % 7 == 0 && s.t > delta && s.t < 1.0 - delta) {
-      const VectorXd dq = (PlanConfiguration(c.model, *c.spec.path, &c.solver, global, s.t + delta, 1e-10) -
-                           PlanConfiguration(c.model, *c.spec.path, &c.solver, global, s.t - delta, 1e-10)) /
-                          (2.0 * delta);
-      max_derivative = std::max(max_derivative, (qd - law.Rate(k * dt) * dq).lpNorm<Eigen::Infinity>());
+  const KnotBudget budget;
+  const PlannedPath planned_path(c.model, *c.spec.path, &c.solver, global, 1e-10, true);
+  double max_task = 0.0, max_joint = 0.0, max_fd = 0.0, max_period = 0.0;
+  for (size_t k = 0; k < pts.size(); ++k) {
+    const pcc_plan_point_t& p = pts[k];
+    ASSERT_GE(p.t, 0.0);
+    ASSERT_LE(p.t, 1.0);
+    const VectorXd q = Vec(p.q, n);
+    max_task = std::max(max_task, c.model.TaskError(q, c.spec.path->X(p.t)).head(2).norm());
+    if (k % 13 == 0) {
+      // against the planned path (turn j adds whole turns of the joint angles)
+      VectorXd planned = planned_path.Q(p.t);
+      const VectorXd d = q - planned;
+      for (int i = 0; i < 3; ++i) planned(i) += 2 * M_PI * std::round(d(i) / (2 * M_PI));
+      max_joint = std::max(max_joint, (q - planned).lpNorm<Eigen::Infinity>());
     }
-    // at full speed (2 s to 12 s) the plan repeats every D = 4000 samples
+    // q_dot against (8 (q[k+1] - q[k-1]) - (q[k+2] - q[k-2])) / (12 dt): truncation
+    // dt^4 q^(5) / 30, a few 1e-9 rad/s for this polynomial
+    if (k >= 2 && k + 2 < pts.size()) {
+      const VectorXd fd = (8.0 * (Vec(pts[k + 1].q, n) - Vec(pts[k - 1].q, n)) - (Vec(pts[k + 2].q, n) - Vec(pts[k - 2].q, n))) /
+                          (12.0 * dt);
+      max_fd = std::max(max_fd, (fd - Vec(p.q_dot, n)).lpNorm<Eigen::Infinity>());
+    }
+    // at full speed (2 s to 12 s) the plan repeats every D = 4000 ticks (the same knots)
     if (k >= 2000 && k + 4000 <= 12000) {
-      const auto& r = plan.samples[k + 4000];
-      EXPECT_NEAR(r.t, s.t, 1e-12);
-      max_period = std::max(max_period, (Vec(r.q, n) - q).lpNorm<Eigen::Infinity>());
-      max_period = std::max(max_period, (Vec(r.q_dot, n) - qd).lpNorm<Eigen::Infinity>());
+      const pcc_plan_point_t& r = pts[k + 4000];
+      EXPECT_NEAR(r.t, p.t, 1e-12);
+      VectorXd dq = Vec(r.q, n) - q;
+      for (int i = 0; i < 3; ++i) dq(i) -= 2 * M_PI * std::round(dq(i) / (2 * M_PI));
+      max_period = std::max(max_period, dq.lpNorm<Eigen::Infinity>());
+      max_period = std::max(max_period, (Vec(r.q_dot, n) - Vec(p.q_dot, n)).lpNorm<Eigen::Infinity>());
     }
   }
-  EXPECT_LE(max_task_error, c.spec.integrator.task_tol);
-  EXPECT_LT(max_tangent, 1e-9);
-  EXPECT_LT(max_derivative, 1e-6) << "rad/s";
+  EXPECT_LE(max_task, budget.position);
+  EXPECT_LE(max_joint, budget.joint);
+  EXPECT_LT(max_fd, 1e-6) << "rad/s";
   EXPECT_LT(max_period, 1e-9);
-  std::printf("3 turns, 2 s ramps: %zu samples, %.1f s, max task error %.3g, max |J q_dot - x_dot| / |x_dot| %.3g, "
-              "max |q_dot - dq/dtau| %.3g rad/s, max period mismatch %.3g\n",
-              plan.samples.size(), plan.header.duration_s, max_task_error, max_tangent, max_derivative, max_period);
+  std::printf("3 turns, 2 s ramps: %ld knots, %ld bytes (%ld ticks), interpolant on the task to %.3g m, within %.3g rad "
+              "of the planned path, |q_dot - dq/dtau| %.3g rad/s, period mismatch %.3g\n",
+              plan->info.knot_count, plan->info.bytes, static_cast<long>(pts.size()), max_task, max_joint, max_fd,
+              max_period);
 }
 
-// One turn of the instantaneous crank path with 1 s ramps (5 s): the plan's own differences.
-// Its cubic Hermite interpolant is smooth to within 1 % in q''' (the samples' slopes are the
-// integrated velocities), so differences of q show what the time law adds.
-TEST(PlanExport, RampsJoinFullSpeedWithoutAStepInTheJerk) {
+// What the runtime commands: its tick (gain 200/s) corrects the interpolant's task error, so the
+// commanded path meets the task itself within 1e-9 m and 1e-9 relative compliance (the issue's
+// bound) although the interpolant alone is held to only 1e-9 m / 1e-8.
+TEST(PlanExport, TheRuntimesCommandedPathMeetsTheTaskWithin1e9) {
+  Crank& c = SharedCrank();
+  const auto crank = c.Plan(c.Global(), 3, 2.0);
+  double pos = 0.0, comp = 0.0;
+  Command(c.model, *c.spec.path, PCC_SOURCE_DIR "/arms/anthropomorphic_3r_horizontal.yaml", crank->points, &pos, &comp);
+  EXPECT_LE(pos, 1e-9);
+  EXPECT_LE(comp, 1e-9);
+  std::printf("crank, 3 turns: commanded path on the task to %.3g m, compliance to %.3g relative (interpolant: %.3g, %.3g)\n",
+              pos, comp, crank->info.interp_position, crank->info.interp_compliance);
+
+  Block b(10.0, 1000.0);
+  b.spec.execution.ramp_s = 1.0;
+  const auto block = Export(b.model, *b.spec.path, &b.solver, b.path, b.spec.execution, b.spec.integrator.task_tol);
+  Command(b.model, *b.spec.path, PCC_SOURCE_DIR "/arms/anthropomorphic_3r.yaml", block->points, &pos, &comp);
+  EXPECT_LE(pos, 1e-9);
+  EXPECT_LE(comp, 1e-9);
+  std::printf("block, 1 s ramps: %ld knots, %ld bytes; commanded path on the task to %.3g m, compliance to %.3g relative\n",
+              block->info.knot_count, block->info.bytes, pos, comp);
+}
+
+// Unrolled, the same path as knots for every pass: the player gives what the periodic plan
+// played three times gives.
+TEST(PlanExport, UnrolledPlanPlaysAsThePeriodicOne) {
+  Crank& c = SharedCrank();
+  const auto periodic = c.Plan(c.Global(), 3, 2.0);
+  const auto unrolled = c.Plan(c.Global(), 3, 2.0, true);
+  EXPECT_EQ(unrolled->store.periodic, 0);
+  EXPECT_EQ(unrolled->store.s_end, 3.0);
+  EXPECT_EQ(unrolled->store.knot_count, 3 * (periodic->store.knot_count - 1) + 1);
+  ASSERT_EQ(unrolled->points.size(), periodic->points.size());
+  double diff = 0.0;
+  for (size_t k = 0; k < unrolled->points.size(); ++k) {
+    const auto &a = unrolled->points[k], &b = periodic->points[k];
+    diff = std::max(diff, (Vec(a.q, 6) - Vec(b.q, 6)).lpNorm<Eigen::Infinity>());
+    diff = std::max(diff, (Vec(a.q_dot, 6) - Vec(b.q_dot, 6)).lpNorm<Eigen::Infinity>());
+    diff = std::max(diff, (Vec(a.x, 5) - Vec(b.x, 5)).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_LT(diff, 1e-12);
+}
+
+// The played acceleration is continuous (quintic Hermite segments join in q, q', q''; the time
+// law's speed has three vanishing derivatives at the ramp joins): its second differences change
+// from one tick to the next by no more than the path's jerk (up to ~790 rad/s^3 here) times a
+// tick, also across knots and ramp joins, where a step in q'' would show as a jump.
+TEST(PlanExport, PlayedAccelerationIsContinuousAcrossKnotsAndRamps) {
   Crank& c = SharedCrank();
   ASSERT_EQ(c.instantaneous.status, PathStatus::kCompleted);
-  const PlanLog plan = c.Plan(c.instantaneous, 1, 1.0);
-  const int n = c.model.n();
-  const double dt = 1e-3;
-  ASSERT_EQ(plan.samples.size(), 5001u);
-  const std::vector<VectorXd> q = JointPath(plan.samples, n);
-  // q_dot against (8 (q[k+1] - q[k-1]) - (q[k+2] - q[k-2])) / (12 dt), whose truncation is
-  // dt^4 q^(5) / 30; the 2nd-order (q[k+1] - q[k-1]) / (2 dt) has dt^2 q''' / 6 = 1.3e-4 rad/s
-  // here (q_c3 has q''' up to 790 rad/s^3), too coarse to check q_dot to 1e-6
-  double fd_ramp = 0.0, fd_full = 0.0;
-  for (size_t k = 2; k + 2 < q.size(); ++k) {
-    const VectorXd fd = (8.0 * (q[k + 1] - q[k - 1]) - (q[k + 2] - q[k - 2])) / (12.0 * dt);
-    const double err = (fd - Vec(plan.samples[k].q_dot, n)).lpNorm<Eigen::Infinity>();
-    (k < 1000 || k > 4000 ? fd_ramp : fd_full) = std::max(k < 1000 || k > 4000 ? fd_ramp : fd_full, err);
+  const auto plan = c.Plan(c.instantaneous, 1, 1.0);
+  const auto& pts = plan->points;
+  ASSERT_EQ(pts.size(), 5001u);
+  double d2_max = 0.0, d2_change = 0.0;
+  VectorXd prev;
+  for (size_t k = 1; k + 1 < pts.size(); ++k) {
+    const VectorXd d2 = (Vec(pts[k + 1].q, 6) - 2 * Vec(pts[k].q, 6) + Vec(pts[k - 1].q, 6)) / 1e-6;
+    d2_max = std::max(d2_max, d2.lpNorm<Eigen::Infinity>());
+    if (prev.size()) d2_change = std::max(d2_change, (d2 - prev).lpNorm<Eigen::Infinity>());
+    prev = d2;
+    // q_ddot is the played acceleration: the second difference to dt^2 q'''' / 12
+    EXPECT_LT((d2 - Vec(pts[k].q_ddot, 6)).lpNorm<Eigen::Infinity>(), 1e-3 * std::max(1.0, d2.lpNorm<Eigen::Infinity>()));
   }
-  EXPECT_LT(fd_ramp, 1e-6) << "rad/s";
-  EXPECT_LT(fd_full, 1e-6) << "rad/s";
-  // jerk: d3[j] sits between samples j + 1 and j + 2; the joins are at samples 1000 and 4000
-  const std::vector<VectorXd> d3 = ThirdDifferences(q, dt);
-  double d3_max, d3_change, full_max, full_change;
-  ThirdDifferenceRange(d3, 0, d3.size(), &d3_max, &d3_change);
-  ThirdDifferenceRange(d3, 1000, 3998, &full_max, &full_change);
-  EXPECT_LT(d3_change, 0.02 * d3_max);
-  double ramp_max = 0.0;
-  for (size_t j : {0, 3998}) {
-    double mx, ch;
-    ThirdDifferenceRange(d3, j, j + 1000, &mx, &ch);
-    ramp_max = std::max(ramp_max, mx);
-  }
-  EXPECT_LE(ramp_max, full_max);
-  for (size_t join : {999, 3999}) {
-    double mx, ch;
-    ThirdDifferenceRange(d3, join - 10, join + 10, &mx, &ch);
-    // a smoothstep whose third derivative did not vanish (degree 5) would step the jerk here
-    // by q' s''' = 60 q' / (R^2 D), ~900 rad/s^3 against ~60
-    EXPECT_LT(ch, 0.02 * mx) << "join at sample " << join + 1;
-    std::printf("join at sample %zu: |d3| up to %.3g rad/s^3, largest change %.3g\n", join + 1, mx, ch);
-  }
-  std::printf("1 turn, 1 s ramps: max |fd - q_dot| %.3g rad/s in the ramps, %.3g at full speed; third differences "
-              "up to %.3g rad/s^3 (ramps %.3g), largest change between neighbours %.3g\n",
-              fd_ramp, fd_full, d3_max, ramp_max, d3_change);
-}
-
-// With the defaults (turns 1, ramp 0) t, q, x, x_dot and phi are those of the export before the
-// time law (t = min(1, k dt / T)); q_dot is now the path's own derivative. For an instantaneous
-// path that is the integrated velocity, so it differs from the former instantaneously optimal
-// q_dot only by interpolation and projection error.
-TEST(PlanExport, DefaultTimeLawKeepsTheSamples) {
-  Block b(2.0, 500.0);
-  ASSERT_EQ(b.path.status, PathStatus::kCompleted);
-  const Model& model = b.model;
-  const TaskPath& task = *b.spec.path;
-  const PlanLog plan = Export(model, task, &b.solver, b.path, b.spec.execution, 1e-11);
-  ASSERT_EQ(plan.samples.size(), 1001u);
-  EXPECT_EQ(plan.header.duration_s, 2.0);
-  const int n = model.n(), m = model.m();
-  const double T = 2.0;
-  double qd_change = 0.0, qd_max = 0.0;
-  for (long k = 0; k < 1001; ++k) {
-    const auto& s = plan.samples[k];
-    const double t = std::min(1.0, static_cast<double>(k) * 2000 * 1e-6 / T);
-    const VectorXd q = PlanConfiguration(model, task, &b.solver, b.path, t, 1e-11);
-    const VectorXd x = task.X(t), xd = task.XDot(t), phi = model.Actuator(q);
-    ASSERT_EQ(s.t, t);
-    for (int i = 0; i < n; ++i) {
-      ASSERT_EQ(s.q[i], q(i));
-      ASSERT_EQ(s.phi[i], phi(i));
-    }
-    for (int i = 0; i < m; ++i) {
-      ASSERT_EQ(s.x[i], x(i));
-      ASSERT_EQ(s.x_dot[i], xd(i) / T);
-    }
-    VectorXd qd_optimal;
-    pcc_sns_result_t res;
-    b.solver.Solve(q, xd, 2000 * 1e-6 / T, nullptr, &qd_optimal, &res);
-    qd_change = std::max(qd_change, (Vec(s.q_dot, n) - qd_optimal / T).lpNorm<Eigen::Infinity>());
-    qd_max = std::max(qd_max, Vec(s.q_dot, n).lpNorm<Eigen::Infinity>());
-  }
-  EXPECT_LT(qd_change, 1e-6 * qd_max);
-  std::printf("block, defaults: q_dot differs from the instantaneously optimal one by %.3g (largest q_dot %.3g)\n",
-              qd_change, qd_max);
+  EXPECT_LT(d2_change, 0.015 * d2_max);
+  std::printf("1 turn, 1 s ramps: %ld knots; second differences up to %.3g rad/s^2, largest change between ticks %.3g\n",
+              plan->info.knot_count, d2_max, d2_change);
 }
 
 // On a deformed (globally optimal) path the instantaneously optimal velocity is not the path's
-// derivative: they differ by null-space motion, which the exported q_dot now includes.
+// derivative: they differ by null-space motion, which the played q_dot includes.
 TEST(PlanExport, QDotOfADeformedPathIncludesItsNullSpaceMotion) {
   Crank& c = SharedCrank();
   const PathResult& global = c.Global();
-  ASSERT_EQ(global.status, PathStatus::kCompleted);
-  const PlanLog plan = c.Plan(global, 1, 0.0);
-  const int n = c.model.n();
+  const auto plan = c.Plan(global, 1, 0.0);
   const double D = 4.0, dt_task = 1e-3 / D, delta = 1e-7;
+  const PlannedPath planned(c.model, *c.spec.path, &c.solver, global, 1e-10, true);
   double exported = 0.0, optimal = 0.0;
-  for (size_t k = 1; k + 1 < plan.samples.size(); k += 10) {
-    const auto& s = plan.samples[k];
-    const VectorXd q = Vec(s.q, n);
-    const VectorXd dq = (PlanConfiguration(c.model, *c.spec.path, &c.solver, global, s.t + delta, 1e-10) -
-                         PlanConfiguration(c.model, *c.spec.path, &c.solver, global, s.t - delta, 1e-10)) /
-                        (2.0 * delta * D);
+  for (size_t k = 1; k + 1 < plan->points.size(); k += 10) {
+    const pcc_plan_point_t& p = plan->points[k];
+    const VectorXd q = Vec(p.q, 6);
+    const VectorXd dq = (planned.Q(p.t + delta) - planned.Q(p.t - delta)) / (2.0 * delta * D);
     VectorXd qd_optimal;
     pcc_sns_result_t res;
-    c.solver.Solve(q, c.spec.path->XDot(s.t), dt_task, nullptr, &qd_optimal, &res);
-    exported = std::max(exported, (Vec(s.q_dot, n) - dq).lpNorm<Eigen::Infinity>());
+    c.solver.Solve(q, c.spec.path->XDot(p.t), dt_task, nullptr, &qd_optimal, &res);
+    exported = std::max(exported, (Vec(p.q_dot, 6) - dq).lpNorm<Eigen::Infinity>());
     optimal = std::max(optimal, (qd_optimal / D - dq).lpNorm<Eigen::Infinity>());
   }
-  EXPECT_LT(exported, 1e-6);
+  EXPECT_LT(exported, 0.1 * optimal);
   EXPECT_GT(optimal, 1e-3);
   std::printf("global crank: |q_dot - dq/dtau| up to %.3g rad/s; the instantaneously optimal velocity is off by %.3g\n",
               exported, optimal);
@@ -465,7 +412,23 @@ TEST(PlanExport, RefusesTurnsOfAPathThatDoesNotClose) {
   EXPECT_EQ(std::fopen(file.c_str(), "r"), nullptr) << "no plan file";
 }
 
+// A budget the knots cannot meet within their finest spacing: refused, nothing written.
+TEST(PlanExport, RefusesABudgetTheKnotsCannotMeet) {
+  Block b(2.0, 1000.0);
+  PlanExportOptions opt;
+  opt.budget.position = 1e-18;
+  opt.budget.min_step = 1.0 / 64;
+  const std::string file = TempPlanFile();
+  std::remove(file.c_str());
+  try {
+    WritePlan(file, b.model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11, -1, opt);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("still miss the interpolation budget (task position error"), std::string::npos)
+        << err.what();
+  }
+  EXPECT_EQ(std::fopen(file.c_str(), "r"), nullptr) << "no plan file";
+}
+
 }  // namespace
 }  // namespace pcc
-
-

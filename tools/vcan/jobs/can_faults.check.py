@@ -71,7 +71,8 @@ doc = arm_file.load(os.path.join(job_in, "arm.yaml"))
 arm = dict(doc["arm"], actuator=arm_file.runtime(doc)["actuator"])  # links, vsa, actuator
 n = len(arm["links"])
 step = arm["actuator"]["rate"] / 1000.0  # rad per tick at the plan's 1 kHz
-_, samples = lcmlog.read_plan(os.path.join(job_in, "plan.lcm"), PCC)
+plan_header, _ = lcmlog.read_plan(os.path.join(job_in, "plan.lcm"), PCC)
+plan_last = round(plan_header.duration_s * 1e6 / plan_header.dt_us)  # the plan's last tick
 rt_txt, sim_txt = text("rt.txt"), text("sim.txt")
 rt_end, rt_can = counters(rt_txt, "pcc-rt: ticks "), counters(rt_txt, "pcc-rt: can ")
 sim_can = counters(sim_txt, "pcc-sim: can ")
@@ -193,7 +194,7 @@ env = dict(l.split("=", 1) for l in text("job.env").split() if "=" in l)
 r = {"time_scale": float(text("time_scale", job_in).strip() or 1), "run_s": float(env.get("run_s", 0) or 0),
      "injected": dict(cnt), "inject_missed": inj.get("missed"),
      "ticks_from_run": tick, "rt_ticks": num(rt_end, "ticks"), "final_state": rt_end.get("state", "?"),
-     "plan_index": num(rt_end, "plan_index"), "plan_last": len(samples) - 1,
+     "plan_index": num(rt_end, "plan_index"), "plan_last": plan_last,
      "max_state": lcmlog.state_names(STATUS_T).get(max_state, "?"),
      "hold_entries": [[t, {1: "stale", 2: "bad_frame"}.get(w, w)] for t, w in entries], "run_again": resumes,
      "error_frames_in_log": err_frames_logged, "bad_crc_in_log": bad_crc_logged, "decode_errors": decode_errors,
