@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/errors.h"
+#include "model/spline.h"
 
 extern "C" {
 #include "pcc_channels.h"
@@ -77,8 +78,8 @@ class KnotMaker {
     k.x_s = task_.XDot(t);
     auto slope_at = [&](double u) { return Slope(u, Q(u)); };
     auto xdot_at = [&](double u) { return task_.XDot(u); };
-    VectorXd est = Derivative(slope_at, t, k.q_s, 1e-5);
-    k.x_ss = Derivative(xdot_at, t, k.x_s, 1e-5);
+    VectorXd est = Derivative(slope_at, t, k.q_s);
+    k.x_ss = Derivative(xdot_at, t, k.x_s);
     const MatrixXd J = model_.Jacobian(k.q);
     const double eps = 1e-6 / std::max(1.0, k.q_s.lpNorm<Eigen::Infinity>());
     const VectorXd curvature =
@@ -108,9 +109,10 @@ class KnotMaker {
   }
 
  private:
-  // d/dt of f at t, f(t) = f0 given: central differences over h, one-sided near the ends.
+  // d/dt of f at t, f(t) = f0 given: central differences, one-sided within h of the ends.
   template <class F>
-  static VectorXd Derivative(const F& f, double t, const VectorXd& f0, double h) {
+  static VectorXd Derivative(const F& f, double t, const VectorXd& f0) {
+    const double h = 1e-5;
     if (t - h < 0.0) return (-3.0 * f0 + 4.0 * f(t + h) - f(t + 2.0 * h)) / (2.0 * h);
     if (t + h > 1.0) return (3.0 * f0 - 4.0 * f(t - h) + f(t - 2.0 * h)) / (2.0 * h);
     return (f(t + h) - f(t - h)) / (2.0 * h);
@@ -137,11 +139,11 @@ using KnotMap = std::map<double, Knot>;
 // Halves every segment of `knots` whose interpolant misses the budget at its test points (7
 // inside each), until all meet it.
 void Refine(const KnotMaker& maker, const KnotBudget& budget, KnotMap* knots) {
-  std::vector<std::pair<double, double>> todo;
-  for (auto it = knots->begin(); std::next(it) != knots->end(); ++it) todo.emplace_back(it->first, std::next(it)->first);
-  while (!todo.empty()) {
-    const auto [a, b] = todo.back();
-    todo.pop_back();
+  std::vector<std::pair<double, double>> pending;  // segments to test
+  for (auto it = knots->begin(); std::next(it) != knots->end(); ++it) pending.emplace_back(it->first, std::next(it)->first);
+  while (!pending.empty()) {
+    const auto [a, b] = pending.back();
+    pending.pop_back();
     const Knot &ka = knots->at(a), &kb = knots->at(b);
     PointError worst;
     for (int i = 1; i < 8; ++i) {
@@ -157,8 +159,8 @@ void Refine(const KnotMaker& maker, const KnotBudget& budget, KnotMap* knots) {
     }
     const double mid = 0.5 * (a + b);
     knots->emplace(mid, maker.Make(mid));
-    todo.emplace_back(a, mid);
-    todo.emplace_back(mid, b);
+    pending.emplace_back(a, mid);
+    pending.emplace_back(mid, b);
   }
 }
 
@@ -239,101 +241,32 @@ struct Encoded {
 
 namespace {
 
-// The second derivatives M of the cubic spline through (t_i, y_i) (rows): the tridiagonal system
-//   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (d_i - d_{i-1}),  d_i = (y_{i+1} - y_i) / h_i,
-// with M = 0 at the ends (natural), or cyclic over the k - 1 distinct knots (periodic, the last
-// equal to the first), solved by elimination in O(k) (Sherman-Morrison for the corner terms).
-Eigen::MatrixXd SplineCurvature(const std::vector<double>& t, const Eigen::MatrixXd& y, bool periodic) {
-  const int k = static_cast<int>(t.size()), dim = static_cast<int>(y.cols());
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(k, dim);
-  if (k < 3) return M;
-  auto h = [&](int i) { return t[i + 1] - t[i]; };
-  auto d = [&](int i) -> Eigen::RowVectorXd { return (y.row(i + 1) - y.row(i)) / h(i); };
-  // rows of the system over unknowns 0 .. n - 1: sub a, diagonal b, super c, right side r
-  const int n = periodic ? k - 1 : k - 2, off = periodic ? 0 : 1;
-  std::vector<double> a(n), bd(n), c(n);
-  Eigen::MatrixXd r(n, dim);
-  for (int j = 0; j < n; ++j) {
-    const int i = j + off;  // knot of row j
-    const int prev = i == 0 ? k - 2 : i - 1;  // periodic: knot 0's neighbour before is k - 2
-    const double h0 = h(prev), h1 = h(i);
-    a[j] = h0;
-    bd[j] = 2.0 * (h0 + h1);
-    c[j] = h1;
-    r.row(j) = 6.0 * (d(i) - d(prev));
+// The samples' q through a value-only spline: periodic when the path closes, the last sample
+// made the first plus whole turns of the joint angles (it is, to kPeriodicGap).
+CubicSpline PathSpline(const Model& model, const PathResult& result, bool closed) {
+  std::vector<double> t;
+  Eigen::MatrixXd y(result.samples.size(), result.samples.front().q.size());
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    t.push_back(result.samples[i].t);
+    y.row(i) = result.samples[i].q.transpose();
   }
-  // Thomas algorithm on (a, b, c) without the corners; returns the solution for right side rhs
-  auto solve = [&](const Eigen::MatrixXd& rhs, const std::vector<double>& b) {
-    std::vector<double> cp(n);
-    Eigen::MatrixXd x = rhs;
-    cp[0] = c[0] / b[0];
-    x.row(0) /= b[0];
-    for (int j = 1; j < n; ++j) {
-      const double den = b[j] - a[j] * cp[j - 1];
-      cp[j] = c[j] / den;
-      x.row(j) = (x.row(j) - a[j] * x.row(j - 1)) / den;
-    }
-    for (int j = n - 2; j >= 0; --j) x.row(j) -= cp[j] * x.row(j + 1);
-    return x;
-  };
-  Eigen::MatrixXd x;
-  if (!periodic) {
-    x = solve(r, bd);
-  } else {
-    // corners A(0, n-1) = a_0, A(n-1, 0) = c_{n-1}: A = T + u v^T with u = (g, 0.., c_{n-1}),
-    // v = (1, 0.., a_0 / g), T's diagonal reduced by g and a_0 c_{n-1} / g at its ends
-    const double g = -bd[0];
-    std::vector<double> b2 = bd;
-    b2[0] -= g;
-    b2[n - 1] -= a[0] * c[n - 1] / g;
-    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(n, 1);
-    u(0, 0) = g;
-    u(n - 1, 0) = c[n - 1];
-    const Eigen::MatrixXd xr = solve(r, b2), z = solve(u, b2);
-    const Eigen::RowVectorXd vx = xr.row(0) + a[0] / g * xr.row(n - 1);
-    const double vz = z(0, 0) + a[0] / g * z(n - 1, 0);
-    x = xr - z.col(0) * (vx / (1.0 + vz));
-  }
-  M.middleRows(off, n) = x;
-  if (periodic) M.row(k - 1) = M.row(0);
-  return M;
+  if (!closed) return CubicSpline(std::move(t), y, CubicSpline::End::kNatural, false);
+  const Eigen::Index last = y.rows() - 1;
+  Eigen::RowVectorXd w = Eigen::RowVectorXd::Zero(y.cols());
+  for (int i = 0; i < model.n_p(); ++i) w(i) = 2.0 * M_PI * std::round((y(last, i) - y(0, i)) / (2.0 * M_PI));
+  y.row(last) = y.row(0) + w;
+  return CubicSpline(std::move(t), y, CubicSpline::End::kPeriodic, false);
 }
 
 }  // namespace
 
 PlannedPath::PlannedPath(const Model& model, const TaskPath& task, VelocitySolver* solver, const PathResult& result,
                          double task_tol, bool closed)
-    : model_(model), task_(task), solver_(solver), task_tol_(task_tol) {
-  for (const PathSample& s : result.samples) t_.push_back(s.t);
-  y_.resize(result.samples.size(), result.samples.front().q.size());
-  for (size_t i = 0; i < result.samples.size(); ++i) y_.row(i) = result.samples[i].q.transpose();
-  if (closed) {
-    // the last sample is the first plus whole turns of the joint angles (to kPeriodicGap): the
-    // spline is periodic in q minus that winding
-    const int n_p = model.n_p();
-    Eigen::RowVectorXd w = Eigen::RowVectorXd::Zero(y_.cols());
-    for (int i = 0; i < n_p; ++i) w(i) = 2.0 * M_PI * std::round((y_(y_.rows() - 1, i) - y_(0, i)) / (2.0 * M_PI));
-    y_.row(y_.rows() - 1) = y_.row(0) + w;
-    Eigen::MatrixXd detrended = y_;
-    for (int i = 0; i < y_.rows(); ++i) detrended.row(i) -= (t_[i] - t_.front()) / (t_.back() - t_.front()) * w;
-    m_ = SplineCurvature(t_, detrended, true);
-  } else {
-    m_ = SplineCurvature(t_, y_, false);
-  }
-}
-
-int PlannedPath::Interval(double t) const {
-  const auto it = std::upper_bound(t_.begin(), t_.end(), t);
-  return std::clamp(static_cast<int>(it - t_.begin()) - 1, 0, static_cast<int>(t_.size()) - 2);
-}
+    : model_(model), task_(task), solver_(solver), task_tol_(task_tol), spline_(PathSpline(model, result, closed)) {}
 
 VectorXd PlannedPath::Q(double t) const {
-  t = std::clamp(t, t_.front(), t_.back());
-  const int i = Interval(t);
-  const double h = t_[i + 1] - t_[i], a = (t_[i + 1] - t) / h, b = 1.0 - a;
-  VectorXd q = (a * y_.row(i) + b * y_.row(i + 1) + (a * a * a - a) * h * h / 6.0 * m_.row(i) +
-                (b * b * b - b) * h * h / 6.0 * m_.row(i + 1)).transpose();
-  q = q.cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
+  t = std::clamp(t, spline_.t_min(), spline_.t_max());
+  VectorXd q = spline_.Value(t).cwiseMax(model_.q_min()).cwiseMin(model_.q_max());
   // converged to rounding, not only to task_tol: knots carry derivatives taken by differences
   if (solver_->Correct(task_.X(t), task_tol_, 20, &q, 1) < 0) {  // (t clamped to the samples)
     throw InputError("plan: the planned configuration at t = " + std::to_string(t) + " does not converge");
@@ -342,11 +275,8 @@ VectorXd PlannedPath::Q(double t) const {
 }
 
 VectorXd PlannedPath::Slope(double t, const VectorXd& q, double dt_task) const {
-  t = std::clamp(t, t_.front(), t_.back());
-  const int i = Interval(t);
-  const double h = t_[i + 1] - t_[i], a = (t_[i + 1] - t) / h, b = 1.0 - a;
-  const VectorXd slope_s = ((y_.row(i + 1) - y_.row(i)) / h - (3.0 * a * a - 1.0) * h / 6.0 * m_.row(i) +
-                            (3.0 * b * b - 1.0) * h / 6.0 * m_.row(i + 1)).transpose();
+  t = std::clamp(t, spline_.t_min(), spline_.t_max());
+  const VectorXd slope_s = spline_.Derivative(t);
   VectorXd slope;
   pcc_sns_result_t res;
   if (solver_->Solve(q, task_.XDot(t), dt_task, &slope_s, &slope, &res) != PCC_OK || !slope.allFinite()) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "local/instantaneous.h"
+#include "model/spline.h"
 
 namespace pcc {
 
@@ -88,9 +89,7 @@ class PlannedPath {
   const TaskPath& task_;
   VelocitySolver* solver_;
   double task_tol_;
-  std::vector<double> t_;     // the samples' times
-  Eigen::MatrixXd y_, m_;     // their q (one row each) and the spline's second derivatives there
-  int Interval(double t) const;
+  CubicSpline spline_;  // through the samples' q, values only
 };
 
 // Writes `result` (which must be completed) as knots: at adaptively chosen t, the projected

@@ -3,14 +3,85 @@
 #include <cstdlib>
 
 namespace pcc {
+namespace {
 
-CubicSpline::CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, End end)
+// The second derivatives M of the cubic spline through (t_i, y_i) (rows): the tridiagonal system
+//   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (d_i - d_{i-1}),  d_i = (y_{i+1} - y_i) / h_i,
+// with M = 0 at the ends (natural), or cyclic over the k - 1 distinct knots (periodic, the last
+// equal to the first), solved by elimination in O(k) (Sherman-Morrison for the corner terms).
+Eigen::MatrixXd Curvature(const std::vector<double>& t, const Eigen::MatrixXd& y, bool periodic) {
+  const int k = static_cast<int>(t.size()), dim = static_cast<int>(y.cols());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(k, dim);
+  if (k < 3) return M;
+  auto h = [&](int i) { return t[i + 1] - t[i]; };
+  auto d = [&](int i) -> Eigen::RowVectorXd { return (y.row(i + 1) - y.row(i)) / h(i); };
+  // rows of the system over unknowns 0 .. n - 1: sub a, diagonal b, super c, right side r
+  const int n = periodic ? k - 1 : k - 2, off = periodic ? 0 : 1;
+  std::vector<double> a(n), bd(n), c(n);
+  Eigen::MatrixXd r(n, dim);
+  for (int j = 0; j < n; ++j) {
+    const int i = j + off;  // knot of row j
+    const int prev = i == 0 ? k - 2 : i - 1;  // periodic: knot 0's neighbour before is k - 2
+    const double h0 = h(prev), h1 = h(i);
+    a[j] = h0;
+    bd[j] = 2.0 * (h0 + h1);
+    c[j] = h1;
+    r.row(j) = 6.0 * (d(i) - d(prev));
+  }
+  // Thomas algorithm on (a, b, c) without the corners; returns the solution for right side rhs
+  auto solve = [&](const Eigen::MatrixXd& rhs, const std::vector<double>& b) {
+    std::vector<double> cp(n);
+    Eigen::MatrixXd x = rhs;
+    cp[0] = c[0] / b[0];
+    x.row(0) /= b[0];
+    for (int j = 1; j < n; ++j) {
+      const double den = b[j] - a[j] * cp[j - 1];
+      cp[j] = c[j] / den;
+      x.row(j) = (x.row(j) - a[j] * x.row(j - 1)) / den;
+    }
+    for (int j = n - 2; j >= 0; --j) x.row(j) -= cp[j] * x.row(j + 1);
+    return x;
+  };
+  Eigen::MatrixXd x;
+  if (!periodic) {
+    x = solve(r, bd);
+  } else {
+    // corners A(0, n-1) = a_0, A(n-1, 0) = c_{n-1}: A = T + u v^T with u = (g, 0.., c_{n-1}),
+    // v = (1, 0.., a_0 / g), T's diagonal reduced by g and a_0 c_{n-1} / g at its ends
+    const double g = -bd[0];
+    std::vector<double> b2 = bd;
+    b2[0] -= g;
+    b2[n - 1] -= a[0] * c[n - 1] / g;
+    Eigen::MatrixXd u = Eigen::MatrixXd::Zero(n, 1);
+    u(0, 0) = g;
+    u(n - 1, 0) = c[n - 1];
+    const Eigen::MatrixXd xr = solve(r, b2), z = solve(u, b2);
+    const Eigen::RowVectorXd vx = xr.row(0) + a[0] / g * xr.row(n - 1);
+    const double vz = z(0, 0) + a[0] / g * z(n - 1, 0);
+    x = xr - z.col(0) * (vx / (1.0 + vz));
+  }
+  M.middleRows(off, n) = x;
+  if (periodic) M.row(k - 1) = M.row(0);
+  return M;
+}
+
+}  // namespace
+
+CubicSpline::CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, End end, bool weights)
     : t_(std::move(t)), y_(values), end_(end) {
   const int k = static_cast<int>(t_.size());
   if (k < 2 || values.rows() != k || (end == End::kPeriodic && k < 3)) std::abort();
   for (int i = 1; i < k; ++i)
     if (!(t_[i] > t_[i - 1])) std::abort();
   trend_ = Eigen::VectorXd::Zero(values.cols());
+  if (!weights) {
+    if (end == End::kPeriodic) {
+      trend_ = (values.row(k - 1) - values.row(0)).transpose() / (t_.back() - t_.front());
+      for (int i = 0; i < k; ++i) y_.row(i) -= (t_[i] - t_.front()) * trend_.transpose();
+    }
+    M_ = Curvature(t_, y_, end == End::kPeriodic);
+    return;
+  }
   S_ = Eigen::MatrixXd::Zero(k, k);
   if (end == End::kNatural) {
     if (k > 2) {
@@ -57,7 +128,7 @@ CubicSpline::CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, E
 
 CubicSpline CubicSpline::WithValues(const Eigen::MatrixXd& values) const {
   const int k = knots();
-  if (values.rows() != k) std::abort();
+  if (values.rows() != k || S_.size() == 0) std::abort();
   CubicSpline c = *this;
   c.y_ = values;
   c.trend_ = Eigen::VectorXd::Zero(values.cols());
@@ -84,6 +155,7 @@ int CubicSpline::Interval(double t) const {
 
 void CubicSpline::Weights(double t, Eigen::VectorXd* wv, Eigen::VectorXd* wd) const {
   const int k = knots();
+  if (S_.size() == 0) std::abort();
   const int i = Interval(t);
   const double h = t_[i + 1] - t_[i];
   const double a = (t_[i + 1] - t) / h, b = (t - t_[i]) / h;
@@ -126,7 +198,7 @@ CubicSpline::Table CubicSpline::MakeTable(const std::vector<double>& t) const {
 void CubicSpline::SampleWith(const Eigen::MatrixXd& values, const Table& tb, Eigen::MatrixXd* v,
                              Eigen::MatrixXd* d) const {
   const int k = knots(), ng = static_cast<int>(tb.t.size());
-  if (values.rows() != k) std::abort();
+  if (values.rows() != k || S_.size() == 0) std::abort();
   // as WithValues: periodic knot values with the linear trend removed, added back at the end
   Eigen::RowVectorXd trend = Eigen::RowVectorXd::Zero(values.cols());
   Eigen::MatrixXd y = values;
@@ -148,6 +220,7 @@ void CubicSpline::SampleWith(const Eigen::MatrixXd& values, const Table& tb, Eig
 void CubicSpline::SampleAdjoint(const Table& tb, const Eigen::MatrixXd& gv, const Eigen::MatrixXd& gd,
                                 Eigen::MatrixXd* g) const {
   const int k = knots(), ng = static_cast<int>(tb.t.size());
+  if (S_.size() == 0) std::abort();
   // direct terms on y and terms on M = S y, then M's pulled back through S
   Eigen::MatrixXd gy = Eigen::MatrixXd::Zero(k, gv.cols()), gm = Eigen::MatrixXd::Zero(k, gv.cols());
   for (int j = 0; j < ng; ++j) {

@@ -17,7 +17,10 @@ class CubicSpline {
   CubicSpline() = default;
   // Knots strictly increasing, at least 2 (3 for periodic). `values` has one row per knot. For
   // kPeriodic the last row must equal the first plus a constant offset (e.g. 2 pi windings).
-  CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, End end = End::kNatural);
+  // weights false: Value and Derivative only, the second derivatives by O(k) elimination and no
+  // k x k weight matrix (a spline through thousands of samples); WithValues, Weights,
+  // SampleWith and SampleAdjoint then abort.
+  CubicSpline(std::vector<double> t, const Eigen::MatrixXd& values, End end = End::kNatural, bool weights = true);
 
   // The same knots and end conditions with other values: no refactorization (the second
   // derivatives depend on the knots only).
@@ -56,7 +59,7 @@ class CubicSpline {
   std::vector<double> t_;
   Eigen::MatrixXd y_;       // knot values (periodic: with the linear trend removed)
   Eigen::VectorXd trend_;   // periodic: offset / (t_max - t_min) per coordinate
-  Eigen::MatrixXd S_;       // second derivatives at the knots = S_ * y_
+  Eigen::MatrixXd S_;       // second derivatives at the knots = S_ * y_ (empty without weights)
   Eigen::MatrixXd M_;       // S_ * y_, so Value and Derivative cost O(1) in the number of knots
   End end_ = End::kNatural;
 };

@@ -55,6 +55,26 @@ TEST(CubicSpline, WithValuesEqualsAFreshSpline) {
   }
 }
 
+// Without weights the second derivatives come from O(k) elimination instead of the weight
+// matrix: the same spline, natural and periodic (with an offset), on uneven knots.
+TEST(CubicSpline, ValueOnlySplineEqualsTheWeightedOne) {
+  for (auto end : {CubicSpline::End::kNatural, CubicSpline::End::kPeriodic}) {
+    const int k = 23;
+    std::vector<double> t(k);
+    Eigen::MatrixXd y(k, 3);
+    for (int i = 0; i < k; ++i) {
+      t[i] = static_cast<double>(i) / (k - 1) + (i > 0 && i < k - 1 ? 0.01 * std::sin(7.0 * i) : 0.0);
+      y.row(i) << std::sin(2 * M_PI * t[i]), std::cos(4 * M_PI * t[i]) + 2 * M_PI * t[i], std::exp(std::sin(6.0 * t[i]));
+    }
+    if (end == CubicSpline::End::kPeriodic) y.row(k - 1) = y.row(0) + Eigen::RowVector3d(0.0, 2 * M_PI, 0.0);
+    const CubicSpline weighted(t, y, end), value_only(t, y, end, false);
+    for (double tt = 0.0; tt <= 1.0; tt += 1.0 / 97) {
+      EXPECT_LT((value_only.Value(tt) - weighted.Value(tt)).norm(), 1e-13);
+      EXPECT_LT((value_only.Derivative(tt) - weighted.Derivative(tt)).norm(), 1e-11);
+    }
+  }
+}
+
 TEST(CubicSpline, WeightsReproduceValuesAndDerivatives) {
   for (auto end : {CubicSpline::End::kNatural, CubicSpline::End::kPeriodic}) {
     std::vector<double> t = {0.0, 0.2, 0.3, 0.7, 1.0};
