@@ -4,6 +4,7 @@
 #define PCC_CHANNELS_H
 
 #define PCC_CH_PLAN_HEADER "PCC_PLAN_HEADER"   /* pcc.plan_header_t, first event of a plan */
+#define PCC_CH_PLAN_SIGNATURE "PCC_PLAN_SIGNATURE" /* pcc.plan_signature_t, second event of a signed plan */
 #define PCC_CH_PLAN_KNOT "PCC_PLAN_KNOT"       /* pcc.plan_knot_t, the knots in order */
 #define PCC_CH_JOINT_STATE "PCC_JOINT_STATE"   /* pcc.joint_state_t, plant to runtime */
 #define PCC_CH_TASK_OFFSET "PCC_TASK_OFFSET"   /* pcc.task_offset_t, to the runtime */

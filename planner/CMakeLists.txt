@@ -21,7 +21,7 @@ add_library(pcc_planner STATIC
   global/global_3r.cc global/global_rik3r.cc global/multistart.cc global/optimize.cc global/route_planner.cc global/global_traced.cc global/rik_chart_3r.cc
   global/roadmap_3r.cc global/roadmap_edges_3r.cc global/roadmap_rik3r.cc global/slice_components.cc global/traced_roadmap.cc
   export/plan_export.cc)
-target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types pcc_rt_freestanding PkgConfig::NLOPT PkgConfig::LCM)
+target_link_libraries(pcc_planner PUBLIC pcc_model pcc_lcm_types pcc_rt_freestanding pcc_auth PkgConfig::NLOPT PkgConfig::LCM)
 target_compile_options(pcc_planner PRIVATE ${PCC_WARNINGS})
 
 # the JSON summaries of results (pcc-plan, the tests and the roadmap benchmark)

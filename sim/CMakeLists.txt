@@ -2,7 +2,8 @@
 # environment (walls, crank), the simulated clock and the LCM node.
 add_library(pcc_sim STATIC plant.cc environment.cc simulator.cc sim_lcm.cc sim_can.cc link_loss.cc)
 target_include_directories(pcc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pcc_sim PUBLIC pcc_core pcc_model pcc_rt pcc_lcm_types Eigen3::Eigen yaml-cpp PkgConfig::LCM)
+target_link_libraries(pcc_sim PUBLIC pcc_core pcc_model pcc_rt pcc_auth pcc_lcm_types Eigen3::Eigen yaml-cpp PkgConfig::LCM
+  PRIVATE PkgConfig::SODIUM)
 target_compile_options(pcc_sim PRIVATE ${PCC_WARNINGS})
 
 add_executable(pcc-sim sim_main.cc)

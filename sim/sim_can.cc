@@ -1,6 +1,9 @@
 #include "sim_can.h"
 
+#include <sodium.h>
+
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -9,18 +12,58 @@
 
 namespace pcc {
 
+namespace {
+
+uint64_t RealtimeUs(void*) {
+  const auto t = std::chrono::system_clock::now().time_since_epoch();
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(t).count());
+}
+
+void Hmac(void* user, const uint8_t* msg, int len, uint8_t* out) {
+  crypto_auth_hmacsha256(out, msg, static_cast<unsigned long long>(len), static_cast<const uint8_t*>(user));
+}
+
+}  // namespace
+
 SimCanNode::SimCanNode(Simulator* sim, int fd, pcc_can_mode_t mode, lcm_t* lcm, std::FILE* log)
     : sim_(sim), fd_(fd), lcm_(lcm), log_(log), period_us_(std::lround(1e6 / sim->rate_hz())) {
   const pcc_arm_t& arm = sim_->plant().arm();
   pcc_can_rx_cfg_t rc{};
-  rc.can = {mode, arm.n_joints};
+  rc.can = {mode, arm.n_joints, 0};
   rc.role = PCC_CAN_ROLE_PLANT;
   rc.period_us = period_us_;
   rc.hb_timeout_us = 250000;
   for (int j = 0; j < arm.n_joints; ++j) rc.vsa[j] = arm.vsa[j];
   if (pcc_can_rx_init(&rx_, &rc) != PCC_CAN_OK) throw InputError("the arm does not fit the CAN protocol");
   cfg_ = rc.can;
+  rx_cfg_ = rc;
   if (log_ != nullptr) WriteStateLogHeader(log_, arm.n_joints);
+}
+
+void SimCanNode::SetAuthKey(const uint8_t key[PCC_CAN_SECOC_KEY_LEN], uint64_t (*clock)(void*), void* clock_user) {
+  if (key == nullptr) throw InputError("no key");
+  if (cfg_.mode != PCC_CAN_FD) {
+    throw InputError("classic CAN frames (8 bytes) have no room for a MAC: authentication needs CAN FD");
+  }
+  if (cfg_.n_p > PCC_CAN_SECOC_MAX_JOINTS) {
+    throw InputError("more than 6 joints leave no room for freshness and MAC in a 64-byte FD frame");
+  }
+  if (sodium_init() < 0) throw InputError("libsodium did not initialise");
+  std::memcpy(key_, key, sizeof key_);
+  fv_clock_ = clock != nullptr ? clock : RealtimeUs;
+  fv_clock_user_ = clock_user;
+  // Freshness only grows: from the clock, so a restart of this node repeats no value; the
+  // runtime's values are accepted from the clock minus the skew on.
+  const uint64_t now = fv_clock_(fv_clock_user_);
+  const uint64_t skew = pcc_can_secoc_window_default() / 2;
+  pcc_can_rx_cfg_t rc = rx_cfg_;
+  rc.can.auth = 1;
+  rc.secoc = {Hmac, key_};
+  rc.fv_start = now > skew ? now - skew : 0;
+  if (pcc_can_rx_init(&rx_, &rc) != PCC_CAN_OK) throw InputError("the arm does not fit the CAN protocol");
+  rx_cfg_ = rc;
+  cfg_ = rc.can;
+  fv_next_ = now;
 }
 
 bool SimCanNode::Write(const pcc_can_frame_t* f, int n) {
@@ -64,6 +107,14 @@ bool SimCanNode::Answer() {
   pcc_can_frame_t f[PCC_CAN_MAX_FRAMES];
   const int k = pcc_can_encode_state(&cfg_, &s, f);
   if (k < 0) return ++c_.encode_err, true;
+  if (cfg_.auth) {
+    const uint64_t now = fv_clock_(fv_clock_user_);
+    const uint64_t fv = now > fv_next_ ? now : fv_next_;
+    for (int i = 0; i < k; ++i) {
+      if (pcc_can_secoc_protect(&rx_cfg_.secoc, fv, &f[i]) != PCC_CAN_OK) return ++c_.encode_err, true;
+    }
+    fv_next_ = fv + 1;
+  }
   ++c_.states_tx;
   return Write(f, k);
 }
@@ -112,9 +163,10 @@ bool SimCanNode::Heartbeats() {
 bool SimCanNode::Step() {
   sim_->Advance();
   pcc_can_rx_process(&rx_, period_us_);
+  c_.auth_refused = rx_.stats.auth_mac + rx_.stats.auth_fresh;
   bool ok = Heartbeats() && !write_failed_;
   write_failed_ = false;
-  ok = PublishContactAndProbes(sim_, muted_ ? nullptr : lcm_) && ok;
+  ok = PublishContactAndProbes(sim_, muted_ ? nullptr : lcm_, lcm_auth_) && ok;
   if (log_ != nullptr && have_last_) WriteStateLogRow(log_, *sim_, last_);
   return ok;
 }

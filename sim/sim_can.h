@@ -6,6 +6,8 @@
 // per joint drive, FD: the arm controller) every 100 ms of simulated time and when their state
 // changes (INIT until the first command, then RUN). Contact and probe results go on LCM when an
 // LCM instance is given, else probes are only counted. Never blocks: the caller owns the clock.
+// With SetAuthKey (CAN FD only) the node accepts only commands whose MAC verifies and sends its
+// states with freshness and MAC (docs/can.md, "Security").
 #pragma once
 
 #include <lcm/lcm.h>
@@ -17,7 +19,9 @@
 
 extern "C" {
 #include "pcc_can_rx.h"
+#include "pcc_can_secoc.h"
 #include "pcc_can_socket.h"
+#include "pcc_msg_auth.h"
 }
 
 namespace pcc {
@@ -31,6 +35,7 @@ struct SimCanCounters {
   int64_t commands = 0;      // complete commands assembled
   int64_t states_tx = 0, heartbeats_tx = 0;
   int64_t encode_err = 0;    // states the codec refused (outside the wire range)
+  int64_t auth_refused = 0;  // commands refused by MAC or freshness (rx_stats().auth_*)
 };
 
 class SimCanNode {
@@ -53,6 +58,13 @@ class SimCanNode {
   // write or publish failed.
   bool Step();
   bool Tick() { return Receive() >= 0 && Step(); }
+  // Authenticates the link with the 32-byte shared key (HMAC-SHA256, libsodium); before the
+  // first Receive(). Throws InputError on classic CAN (no room for a MAC) or above 6 joints.
+  // clock: freshness source in microseconds, default the realtime clock.
+  void SetAuthKey(const uint8_t key[PCC_CAN_SECOC_KEY_LEN], uint64_t (*clock)(void*) = nullptr,
+                  void* clock_user = nullptr);
+  // The contact and probe messages on LCM sealed with auth (pcc_msg_auth.h; stays the caller's).
+  void SetLcmAuth(pcc_msg_auth_t* auth) { lcm_auth_ = auth; }
   // A lost link: while muted nothing is sent (the plant still runs and logs).
   void Mute(bool muted = true) { muted_ = muted; }
 
@@ -66,9 +78,15 @@ class SimCanNode {
   Simulator* sim_;
   int fd_;
   lcm_t* lcm_;
+  pcc_msg_auth_t* lcm_auth_ = nullptr;
   std::FILE* log_;
   pcc_can_rx_t rx_{};
+  pcc_can_rx_cfg_t rx_cfg_{};
   pcc_can_cfg_t cfg_{};
+  uint8_t key_[PCC_CAN_SECOC_KEY_LEN] = {};
+  uint64_t (*fv_clock_)(void*) = nullptr;
+  void* fv_clock_user_ = nullptr;
+  uint64_t fv_next_ = 0;
   int64_t period_us_;
   int64_t since_hb_us_ = 0;
   int hb_state_ = -1;

@@ -8,7 +8,8 @@ extern "C" {
 
 namespace pcc {
 
-SimLcmNode::SimLcmNode(Simulator* sim, lcm_t* lcm, std::FILE* log) : sim_(sim), lcm_(lcm), log_(log) {
+SimLcmNode::SimLcmNode(Simulator* sim, lcm_t* lcm, std::FILE* log, pcc_msg_auth_t* auth)
+    : sim_(sim), lcm_(lcm), log_(log), auth_(auth) {
   sub_ = lcm_subscribe(lcm_, PCC_CH_ACTUATOR_CMD, &SimLcmNode::OnCommand, this);
   if (log_ != nullptr) WriteStateLogHeader(log_, sim_->plant().n());
 }
@@ -26,10 +27,18 @@ SimLcmNode::~SimLcmNode() {
   if (sub_ != nullptr) lcm_unsubscribe(lcm_, sub_);
 }
 
-void SimLcmNode::OnCommand(const lcm_recv_buf_t* rbuf, const char*, void* user) {
+void SimLcmNode::OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
   auto* self = static_cast<SimLcmNode*>(user);
+  int len = static_cast<int>(rbuf->data_size);
+  if (self->auth_ != nullptr) {
+    len = pcc_msg_auth_open(self->auth_, channel, rbuf->data, len, pcc_msg_auth_now_us());
+    if (len < 0) {
+      ++self->auth_refused_;
+      return;
+    }
+  }
   pcc_actuator_cmd_t cmd;
-  if (pcc_actuator_cmd_t_decode(rbuf->data, 0, static_cast<int>(rbuf->data_size), &cmd) < 0) {
+  if (pcc_actuator_cmd_t_decode(rbuf->data, 0, len, &cmd) < 0) {
     self->sim_->CountUndecodable();
     return;
   }
@@ -50,20 +59,23 @@ int SimLcmNode::Receive() {
 namespace {
 
 template <typename T, typename Size, typename Enc>
-bool Publish(lcm_t* lcm, const char* channel, const T& msg, Size size, Enc encode) {
-  std::vector<uint8_t> buf(static_cast<size_t>(size(&msg)));
-  const int len = encode(buf.data(), 0, static_cast<int>(buf.size()), &msg);
+bool Publish(lcm_t* lcm, const char* channel, const T& msg, Size size, Enc encode, pcc_msg_auth_t* auth) {
+  std::vector<uint8_t> buf(static_cast<size_t>(size(&msg)) + PCC_AUTH_TRAILER_LEN);
+  int len = encode(buf.data(), 0, static_cast<int>(buf.size()), &msg);
+  if (len > 0 && auth != nullptr) {
+    len = pcc_msg_auth_seal(auth, channel, buf.data(), len, pcc_msg_auth_now_us(), buf.data(), static_cast<int>(buf.size()));
+  }
   return len > 0 && lcm_publish(lcm, channel, buf.data(), static_cast<unsigned>(len)) == 0;
 }
 
 }  // namespace
 
-bool PublishContactAndProbes(Simulator* sim, lcm_t* lcm) {
+bool PublishContactAndProbes(Simulator* sim, lcm_t* lcm, pcc_msg_auth_t* auth) {
   bool ok = lcm == nullptr ||
-            Publish(lcm, PCC_CH_SIM_CONTACT, sim->Contact(), pcc_sim_contact_t_encoded_size, pcc_sim_contact_t_encode);
+            Publish(lcm, PCC_CH_SIM_CONTACT, sim->Contact(), pcc_sim_contact_t_encoded_size, pcc_sim_contact_t_encode, auth);
   pcc_probe_result_t pr;
   while (sim->DueProbe(&pr)) {
-    if (lcm != nullptr) ok = Publish(lcm, PCC_CH_PROBE_RESULT, pr, pcc_probe_result_t_encoded_size, pcc_probe_result_t_encode) && ok;
+    if (lcm != nullptr) ok = Publish(lcm, PCC_CH_PROBE_RESULT, pr, pcc_probe_result_t_encoded_size, pcc_probe_result_t_encode, auth) && ok;
   }
   return ok;
 }
@@ -72,8 +84,8 @@ bool SimLcmNode::Step() {
   sim_->Advance();
   const pcc_joint_state_t js = sim_->JointState();
   bool ok = true;
-  if (!muted_) ok = Publish(lcm_, PCC_CH_JOINT_STATE, js, pcc_joint_state_t_encoded_size, pcc_joint_state_t_encode);
-  ok = PublishContactAndProbes(sim_, muted_ ? nullptr : lcm_) && ok;
+  if (!muted_) ok = Publish(lcm_, PCC_CH_JOINT_STATE, js, pcc_joint_state_t_encoded_size, pcc_joint_state_t_encode, auth_);
+  ok = PublishContactAndProbes(sim_, muted_ ? nullptr : lcm_, auth_) && ok;
   if (log_ != nullptr) WriteStateLogRow(log_, *sim_, js);
   return ok;
 }

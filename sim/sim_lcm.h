@@ -13,22 +13,28 @@
 #include "pcc_channels.h"
 #include "simulator.h"
 
+extern "C" {
+#include "pcc_msg_auth.h"
+}
+
 namespace pcc {
 
 // The --log-state CSV: the header row, and one row per period (shared by the LCM and CAN nodes).
 void WriteStateLogHeader(std::FILE* log, int n);
 void WriteStateLogRow(std::FILE* log, const Simulator& sim, const pcc_joint_state_t& js);
 // Publishes the end effector's contact and every due probe result on LCM (lcm may be null:
-// due probes are then only taken off). False if a publish failed.
-bool PublishContactAndProbes(Simulator* sim, lcm_t* lcm);
+// due probes are then only taken off), sealed when auth is given. False if a publish failed.
+bool PublishContactAndProbes(Simulator* sim, lcm_t* lcm, pcc_msg_auth_t* auth = nullptr);
 
 class SimLcmNode {
  public:
   // At most this many frames are handled per period; the rest wait for the next one.
   static constexpr int kMaxFramesPerPeriod = 64;
 
-  // lcm stays the caller's. `log` may be null; the header row is written here.
-  SimLcmNode(Simulator* sim, lcm_t* lcm, std::FILE* log);
+  // lcm and auth stay the caller's. `log` may be null; the header row is written here. With
+  // auth (docs/security.md) every message published is sealed and a command that does not open
+  // is refused, counted in auth_refused() and never applied.
+  SimLcmNode(Simulator* sim, lcm_t* lcm, std::FILE* log, pcc_msg_auth_t* auth = nullptr);
   ~SimLcmNode();
   SimLcmNode(const SimLcmNode&) = delete;
   SimLcmNode& operator=(const SimLcmNode&) = delete;
@@ -42,14 +48,17 @@ class SimLcmNode {
   bool Tick() { return Receive() >= 0 && Step(); }
   // A lost link: while muted nothing is published (the plant still runs and logs).
   void Mute(bool muted = true) { muted_ = muted; }
+  int64_t auth_refused() const { return auth_refused_; }
 
  private:
   static void OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
   Simulator* sim_;
   lcm_t* lcm_;
   std::FILE* log_;
+  pcc_msg_auth_t* auth_;
   lcm_subscription_t* sub_ = nullptr;
   bool muted_ = false;
+  int64_t auth_refused_ = 0;
 };
 
 }  // namespace pcc

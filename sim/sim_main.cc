@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,7 @@ const char kUsage[] =
     "usage: pcc-sim --task TASK.yaml [--env ENV.yaml] [--lcm-url URL] [--rate HZ] [--substeps N]\n"
     "               [--duration S] [--timeout S] [--probe-times t1,t2,...] [--probe-load F]\n"
     "               [--log-state FILE.csv] [--start-plan PLAN.lcm] [--link-loss-at S]\n"
-    "               [--can IFACE [--can-fd]] [--time-scale K]\n"
+    "               [--can IFACE [--can-fd]] [--time-scale K] [--auth-key FILE [--auth-window S]]\n"
     "  --task FILE        the arm and the planned start q0 (the plant starts at rest there)\n"
     "  --start-plan FILE  start at rest at the first sample of this plan (pcc-plan --out) instead\n"
     "  --env FILE         walls, crank and obstacles (YAML, docs/simulator.md); default the task\n"
@@ -57,12 +58,17 @@ const char kUsage[] =
     "  --link-loss-at S[:D]  stop publishing at S s of simulated time (a lost link; the plant runs\n"
     "                     on); with D, until it has heard D s of the runtime's commands (a\n"
     "                     silence of D s in the runtime's ticks), then publish again\n"
+    "  --auth-key FILE    authenticate every LCM message (HMAC-SHA256, the key of pcc-rt --auth-key,\n"
+    "                     mode 0600): published ones sealed, commands that do not verify refused and\n"
+    "                     counted (docs/security.md)\n"
+    "  --auth-window S    with --auth-key: a message older or newer than S s is stale; default 2\n"
     "  --time-scale K     pace K times slower than real time (a period of K / rate s of wall time);\n"
     "                     the messages are those of the real rate (a slow host, e.g. an emulator)\n";
 
 struct Args {
-  std::string task, env, url, log, start_plan, can;
+  std::string task, env, url, log, start_plan, can, auth_key;
   bool can_fd = false;
+  double auth_window = PCC_AUTH_WINDOW_US_DEFAULT * 1e-6;
   double duration = 0.0, timeout = 1.0, link_loss_at = -1.0, link_loss_for = -1.0, time_scale = 1.0;
   pcc::SimOptions opt;
 };
@@ -112,6 +118,13 @@ bool Parse(int argc, char** argv, Args* a) {
     } else if (opt == "--can") {
       if (val.empty()) throw pcc::InputError("--can: an interface name, e.g. vcan0");
       a->can = val;
+    } else if (opt == "--auth-key") {
+      a->auth_key = val;
+    } else if (opt == "--auth-window") {
+      a->auth_window = Number(opt, val);
+      if (!(a->auth_window >= 0.001 && a->auth_window <= 3600.0)) {
+        throw pcc::InputError("--auth-window: expected seconds in [0.001, 3600], got " + val);
+      }
     } else if (opt == "--log-state") {
       a->log = val;
     } else if (opt == "--start-plan") {
@@ -152,6 +165,9 @@ bool Parse(int argc, char** argv, Args* a) {
   }
   if (a->task.empty()) throw pcc::InputError("--task: required (see --help)");
   if (a->can_fd && a->can.empty()) throw pcc::InputError("--can-fd: only with --can IFACE");
+  if (!a->auth_key.empty() && !a->can.empty() && !a->can_fd) {
+    throw pcc::InputError("--auth-key: classic CAN frames have no room for a MAC; use --can-fd (docs/can.md)");
+  }
   return true;
 }
 
@@ -220,6 +236,17 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
+    pcc_msg_auth_t auth{};
+    if (!a.auth_key.empty()) {
+      uint8_t key[PCC_KEY_LEN];
+      char why[PCC_KEY_WHY_LEN];
+      if (pcc_key_file_read(a.auth_key.c_str(), PCC_KEY_HMAC, key, why, sizeof why) != PCC_KEY_OK) {
+        throw pcc::InputError(std::string("--auth-key: ") + why);
+      }
+      const int err = pcc_msg_auth_init(&auth, key, 0, std::llround(a.auth_window * 1e6));
+      std::memset(key, 0, sizeof key);
+      if (err != PCC_AUTH_OK) throw std::runtime_error("--auth-key: cannot start the MAC (libsodium)");
+    }
     const pcc::TaskSpec spec = pcc::LoadTaskFile(a.task);
     const pcc::Model model = pcc::MakeModel(spec);
     const pcc::VectorXd q0 = a.start_plan.empty() ? pcc::StartConfiguration(spec, model).q
@@ -243,8 +270,18 @@ int main(int argc, char** argv) {
     int status = 0;
     const char* why = "duration";
     if (a.can.empty()) {
-      pcc::SimLcmNode node(&sim, lcm, log);
+      pcc::SimLcmNode node(&sim, lcm, log, a.auth_key.empty() ? nullptr : &auth);
       status = Run(node, sim, a, "LCM", &why);
+      if (!a.auth_key.empty()) {
+        const int64_t* r = auth.refused;
+        std::printf("pcc-sim: auth sealed %lld taken %lld refused %lld forged %lld replayed %lld stale %lld truncated %lld "
+                    "unauthenticated %lld senders %lld\n",
+                    static_cast<long long>(auth.sealed), static_cast<long long>(auth.taken),
+                    static_cast<long long>(pcc_msg_auth_refused(&auth)), static_cast<long long>(r[-PCC_AUTH_ERR_TAG]),
+                    static_cast<long long>(r[-PCC_AUTH_ERR_REPLAY]), static_cast<long long>(r[-PCC_AUTH_ERR_STALE]),
+                    static_cast<long long>(r[-PCC_AUTH_ERR_SHORT]), static_cast<long long>(r[-PCC_AUTH_ERR_MISSING]),
+                    static_cast<long long>(r[-PCC_AUTH_ERR_SENDERS]));
+      }
     } else {
       const pcc_can_mode_t mode = a.can_fd ? PCC_CAN_FD : PCC_CAN_CLASSIC;
       const int fd = pcc_can_socket_open(a.can.c_str(), mode, PCC_CAN_ROLE_PLANT);
@@ -255,6 +292,10 @@ int main(int argc, char** argv) {
         return 1;
       }
       pcc::SimCanNode node(&sim, fd, mode, lcm, log);
+      if (!a.auth_key.empty()) {
+        node.SetAuthKey(auth.key);
+        node.SetLcmAuth(&auth);
+      }
       status = Run(node, sim, a, "CAN", &why);
       const pcc::SimCanCounters& k = node.counters();
       const pcc_can_rx_stats_t& r = node.rx_stats();
@@ -262,7 +303,7 @@ int main(int argc, char** argv) {
           "pcc-sim: can %s frames_tx %lld frames_rx %lld commands %lld states_tx %lld heartbeats_tx %lld tx_drop %lld "
           "tx_err %lld rx_err %lld encode_err %lld err_frames %lld other_frames %lld accepted %lld ignored %lld "
           "unknown_id %lld bad_dlc %lld bad_crc %lld repeated %lld reordered %lld lost %lld mixed %lld "
-          "incomplete %lld resync %lld hb_timeout %lld peer_fault %lld emcy %lld\n",
+          "incomplete %lld resync %lld hb_timeout %lld peer_fault %lld emcy %lld auth_refused %lld\n",
           a.can.c_str(), static_cast<long long>(k.frames_tx), static_cast<long long>(k.frames_rx),
           static_cast<long long>(k.commands), static_cast<long long>(k.states_tx), static_cast<long long>(k.heartbeats_tx),
           static_cast<long long>(k.tx_drop), static_cast<long long>(k.tx_err), static_cast<long long>(k.rx_err),
@@ -271,7 +312,7 @@ int main(int argc, char** argv) {
           static_cast<long long>(r.bad_dlc), static_cast<long long>(r.bad_crc), static_cast<long long>(r.repeated),
           static_cast<long long>(r.reordered), static_cast<long long>(r.lost), static_cast<long long>(r.mixed),
           static_cast<long long>(r.incomplete), static_cast<long long>(r.resync), static_cast<long long>(r.hb_timeout),
-          static_cast<long long>(r.peer_fault), static_cast<long long>(r.emcy));
+          static_cast<long long>(r.peer_fault), static_cast<long long>(r.emcy), static_cast<long long>(k.auth_refused));
       close(fd);
     }
     if (lcm) lcm_destroy(lcm);

@@ -1,5 +1,5 @@
 # Command-line and thesis-reproduction tests (pytest), run by ctest after the build.
-foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize rate_check runtime simulator lcmlog demo_report plan_stream can_dbc)
+foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize rate_check runtime simulator lcmlog demo_report plan_stream can_dbc security)
   add_test(NAME cli.${t}
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(cli.${t} PROPERTIES ENVIRONMENT "PCC_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)
@@ -60,3 +60,11 @@ set_tests_properties(fault.lcm_relay PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 
 # frames), run in the vcan guest by the can_faults job (tools/vcan/jobs/can_faults.sh)
 add_executable(can_inject ${CMAKE_CURRENT_SOURCE_DIR}/fault/can_inject.c)
 target_compile_options(can_inject PRIVATE ${PCC_WARNINGS})
+
+# The command path under attack (docs/security.md): forged, replayed and unauthenticated messages
+# and unsigned plans refused and counted, the commands those of a run without the attacker
+add_test(NAME security.attacks_netns
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/security_netns.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin
+    ${CMAKE_BINARY_DIR}/security_netns)
+set_tests_properties(security.attacks_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180
+  ENVIRONMENT PCC_BUILD_DIR=${CMAKE_BINARY_DIR})

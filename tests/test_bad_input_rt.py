@@ -259,7 +259,7 @@ def test_knot_of_another_size(tmp_path, plan):
     src, task = plan
     knot = lcmlog.decode(KNOT_T, lcmlog.read_log(src)[11].data)
     bad = rewrite(src, tmp_path / "size.lcm", (10, {"n_v": knot.n_v + 1, "v": list(knot.v) + [0.0]}))
-    refused_by_both(bad, task, "plan: knot 10 does not decode as pcc.plan_knot_t with 33 values (302 bytes)")
+    refused_by_both(bad, task, "plan: knot 10 does not decode as pcc.plan_knot_t with 33 values (303 bytes)")
 
 
 @pytest.mark.parametrize("edit", [

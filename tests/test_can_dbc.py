@@ -1,7 +1,11 @@
 """The DBC files against the C codec (build/bin/pcc-can-codec): cantools loads them, decodes the
 codec's frames to the same physical values within the stated quantization, and the codec
-decodes the frames cantools encodes; checksums recomputed here with crccheck; the bus-load
-table of docs/can.md is what the codec's load model computes."""
+decodes the frames cantools encodes; checksums recomputed here with crccheck; authenticated FD
+frames decode with the *_secoc.dbc files and their MAC (HMAC-SHA256 truncated) is recomputed
+here with hmac/hashlib; the bus-load table of docs/can.md is what the codec's load model
+computes."""
+import hashlib
+import hmac
 import math
 import os
 import random
@@ -24,8 +28,8 @@ LSB = {"classic": (2.0 ** -13, 2.0 ** -15), "fd": (2.0 ** -16, 2.0 ** -19)}
 MOD = {"classic": 16, "fd": 256}
 
 
-def fd_dbc(n):
-    return ROOT / "can" / f"pcc_fd_{n}r.dbc"
+def fd_dbc(n, secoc=False):
+    return ROOT / "can" / f"pcc_fd_{n}r{'_secoc' if secoc else ''}.dbc"
 
 
 def codec(*args, ok=True):
@@ -89,7 +93,7 @@ def test_every_message_and_signal_is_described():
     ids = {m.frame_id for m in db.messages}
     assert ids == ({0x080} | set(range(0x201, 0x206)) | set(range(0x181, 0x189)) |
                    set(range(0x701, 0x709)) | {0x77F} | set(range(0x081, 0x089)) | {0x0FF})
-    for path in [CLASSIC, fd_dbc(3), fd_dbc(5)]:
+    for path in [CLASSIC, fd_dbc(3), fd_dbc(5), fd_dbc(3, True), fd_dbc(5, True)]:
         db = cantools.database.load_file(path)
         for m in db.messages:
             assert m.comment, m.name
@@ -225,13 +229,86 @@ def test_codec_refuses_what_it_cannot_carry():
     assert [parse(l).get("error") for l in p.stdout.splitlines()] == ["crc", "dlc", "id", None]
 
 
+KEY = bytes(range(0x40, 0x60))  # a fixed 32-byte key
+OTHER_KEY = bytes(range(0x41, 0x61))
+
+
+def mac(key, ident, data, fv):
+    """The first 8 bytes of HMAC-SHA256 over [id, len, fv, bytes 2..len-13], docs/can.md."""
+    msg = bytes([ident & 0xFF, ident >> 8, len(data)]) + fv.to_bytes(8, "little") + data[2:-12]
+    return hmac.new(key, msg, hashlib.sha256).digest()[:8]
+
+
+@pytest.mark.parametrize("n", [3, 5])
+def test_authenticated_frames_decode_with_cantools_and_their_mac_verifies(n):
+    db = cantools.database.load_file(fd_dbc(n, True))
+    rng = random.Random(3000 + n)
+    a, v = LSB["fd"]
+    for trial in range(6):
+        phi_p, phi_c, q_p = values(rng, "fd", n)
+        tick = rng.randrange(0, 1 << 20)
+        fv = 1700000000000000 + rng.randrange(0, 1 << 40)
+        key = ["--mode", "fd", "--n", n, "--key-hex", KEY.hex(), "--fv", fv]
+        cmd = frames(codec("encode", "cmd", *key, "--tick", tick,
+                           "--phi", ",".join(map(repr, phi_p + phi_c))).stdout)
+        state = frames(codec("encode", "state", *key, "--seq", tick, "--q-p", ",".join(map(repr, q_p)),
+                             "--phi-p", ",".join(map(repr, phi_p)),
+                             "--phi-c", ",".join(map(repr, phi_c))).stdout)
+        assert len(cmd) == len(state) == 1
+        for ident, data, fd in cmd + state:
+            assert fd and crc_ok(ident, data, fd)
+            assert len(data) == db.get_message_by_frame_id(ident).length
+            d = db.decode_message(ident, data)
+            assert d["counter"] == tick % 256
+            assert d["FRESHNESS"] == fv & 0xFFFFFFFF
+            assert int(d["MAC"]).to_bytes(8, "little") == mac(KEY, ident, data, fv)
+            assert mac(OTHER_KEY, ident, data, fv) != data[-8:]
+            assert mac(KEY, ident, data, fv + 1) != data[-8:]
+            for j in range(n):
+                assert abs(d[f"phi_p{j + 1}"] - phi_p[j]) <= a / 2
+                assert abs(d[f"phi_c{j + 1}"] - phi_c[j]) <= v / 2
+            # the codec verifies against the last accepted value, refuses a replay and another key
+            t = text(ident, data, fd)
+            got = parse(codec("decode", *key[:5], KEY.hex(), "--fv-last", fv - 1, t).stdout)
+            assert int(got["fv"]) == fv and int(got["fv_low"]) == fv & 0xFFFFFFFF
+            assert got["mac"] == data[-8:].hex().upper()
+            replay = codec("decode", *key[:5], KEY.hex(), "--fv-last", fv, t, ok=False)
+            assert replay.returncode == 1 and replay.stdout == "error=freshness\n"
+            forged = codec("decode", *key[:5], OTHER_KEY.hex(), "--fv-last", fv - 1, t, ok=False)
+            assert forged.returncode == 1 and forged.stdout == "error=mac\n"
+
+
+def test_authenticated_frames_made_by_cantools_verify_in_the_codec():
+    db = cantools.database.load_file(fd_dbc(3, True))
+    m = db.get_message_by_frame_id(0x181)
+    fv = (5 << 32) + 1234
+    fields = {s.name: 0 for s in m.signals}
+    fields.update({"counter": 7, "q_p1": 0.5, "phi_p1": 0.5, "phi_c1": 0.25, "FRESHNESS": fv & 0xFFFFFFFF})
+    data = bytearray(db.encode_message(0x181, fields))
+    data[-8:] = mac(KEY, 0x181, bytes(data), fv)
+    data = protect(0x181, bytes(data), True)
+    got = parse(codec("decode", "--mode", "fd", "--n", 3, "--key-hex", KEY.hex(), "--fv-last",
+                      (5 << 32) - 1000, text(0x181, data, True)).stdout)
+    assert int(got["fv"]) == fv and float(got["q_p1"]) == 0.5 and got["counter"] == "7"
+    # without a key the layout decodes, unverified; classic CAN and more than 6 joints cannot
+    plain = parse(codec("decode", "--mode", "fd", "--n", 3, "--auth", 1, text(0x181, data, True)).stdout)
+    assert "fv" not in plain and int(plain["fv_low"]) == 1234
+    for bad in (["--mode", "classic", "--n", 3], ["--mode", "fd", "--n", 7]):
+        p = codec("encode", "cmd", *bad, "--key-hex", KEY.hex(), "--fv", 1, "--tick", 1, "--phi",
+                  ",".join(["0.1"] * (2 * int(bad[-1]))), ok=False)
+        assert p.returncode == 1 and p.stdout == "error=arg\n"
+
+
 def test_load_table_in_the_docs_is_the_load_model():
-    rows = re.findall(r"^\| (\d)R \| (classic|FD) \| (\d+) Hz \| ([\d.]+ Mbit/s|-) \| (\d+) \+ (\d+) \| "
+    rows = re.findall(r"^\| (\d)R \| (classic|FD|FD \+ MAC) \| (\d+) Hz \| ([\d.]+ Mbit/s|-) \| (\d+) \+ (\d+) \| "
                       r"([\d.]+) \| ([\d.]+) \| ([\d.]+) % \|", (ROOT / "docs" / "can.md").read_text(),
                       re.M)
     assert len(rows) >= 6
+    assert any(mode == "FD + MAC" for _, mode, *rest in rows)
     for n, mode, rate, data, cmd, state, per_ms, bits, load in rows:
-        args = ["load", "--n", n, "--rate", rate, "--mode", mode.lower()]
+        args = ["load", "--n", n, "--rate", rate, "--mode", "classic" if mode == "classic" else "fd"]
+        if mode == "FD + MAC":
+            args += ["--auth", 1]
         if data != "-":
             args += ["--data-rate", float(data.split()[0]) * 1e6]
         got = parse(codec(*args).stdout)

@@ -55,7 +55,7 @@ def test_fingerprints_are_lcm_gens(types):
     py = lcmlog.message_types(types)
     declared = {"pcc_" + p.stem for p in (ROOT / "lcm_types").glob("*.lcm")}
     assert {lcmlog.type_name(c).replace(".", "_") for c in py.values()} == declared
-    assert len(declared) == 8 and declared <= set(gen)
+    assert len(declared) == 9 and declared <= set(gen)
     for fp, cls in py.items():
         assert rotated(gen[lcmlog.type_name(cls).replace(".", "_")]) == fp, cls
 
@@ -111,7 +111,7 @@ def test_plan_header_matches_runtime_and_summary(plan, types):
     assert m, p.stdout
     s = summary["plan"]
     assert header.knot_count == int(m[1]) == len(knots) == s["knots"] == 104
-    assert path.stat().st_size == s["bytes"] == 35172
+    assert path.stat().st_size == s["bytes"] == 35276
     assert (header.periodic, m[2], s["periodic"]) == (0, None, False)
     assert header.turns == int(m[3]) == s["turns"] == 1 and header.s_end == 1.0
     assert (header.pass_s, header.ramp_s, header.duration_s) == (float(m[4]), float(m[5]), s["duration_s"]) \
@@ -247,7 +247,7 @@ def test_corrupt_files_give_one_clear_line(plan, types, tmp_path):
     last = lcmlog.read_log(good)[-1].offset
     bad.write_bytes(raw[:-10])  # a knot is 294 bytes (33 values), its channel name 13
     assert one_line_error(lcmlog.read_plan, bad, types) == (
-        f"{bad}: event 30 at byte {last}: truncated, 307 bytes of channel and data, 297 left")
+        f"{bad}: event 30 at byte {last}: truncated, 308 bytes of channel and data, 298 left")
     bad.write_bytes(raw[:last + 5])
     assert one_line_error(lcmlog.read_plan, bad, types) == (
         f"{bad}: event 30 at byte {last}: truncated, 5 of 28 header bytes")
@@ -307,7 +307,7 @@ def test_corrupt_files_give_one_clear_line(plan, types, tmp_path):
     lcmlog.write_log(bad, ev)
     assert one_line_error(lcmlog.read_plan, bad, types) == f"{bad}: event 3 on PCC_PLAN_SAMPLE, expected PCC_PLAN_KNOT"
     lcmlog.write_log(bad, reheaded(types, lcmlog.read_log(good), format_version=1))
-    assert one_line_error(lcmlog.read_plan, bad, types) == f"{bad}: format version 1, expected 2"
+    assert one_line_error(lcmlog.read_plan, bad, types) == f"{bad}: format version 1, expected {types.plan_header_t.FORMAT_VERSION}"
     assert one_line_error(lcmlog.read_log, tmp_path / "missing.lcm") == (
         f"{tmp_path / 'missing.lcm'}: cannot read (No such file or directory)")
     # the command line: one line on stderr, exit 2

@@ -38,6 +38,9 @@ echo "runtime tick by part (callgrind):" >&2
 "$BIN/pcc-plan" instantaneous "$BUILD/rt_fixtures/block_3r_2s.yaml" --out "$OUT/block_3r_2s.lcm" 2>/dev/null
 tick=$(sh "$ROOT/tools/tick_profile.sh" "$BUILD" "$ROOT/arms/anthropomorphic_3r.yaml" "$OUT/block_3r_2s.lcm")
 
+echo "authentication per tick (pcc-bench-auth, 100000 ticks):" >&2
+ja=$("$BIN/pcc-bench-auth" --json)
+
 echo "SNS step (total Jacobian + actuator weight + SNS), 200000 calls each:" >&2
 j3=$("$BIN/pcc-bench-sns" --case 3r --calls 200000 --json)
 j5=$("$BIN/pcc-bench-sns" --case 5r --calls 200000 --json)
@@ -91,9 +94,9 @@ print(json.dumps(r))" "$OUT/$mode$g.json"), "
 done
 
 python3 - "$OUT/report.json" "$j3" "$j5" "$i3" "$i5" "{${plans%, }}" "{${global_runs%, }}" "$jr" "{${ir%, }}" \
-  "$tick" <<'PY'
+  "$tick" "$ja" <<'PY'
 import json, sys
-out, j3, j5, i3, i5, plans, glob, jr, ir, tick = sys.argv[1:]
+out, j3, j5, i3, i5, plans, glob, jr, ir, tick, ja = sys.argv[1:]
 instr = json.loads(ir)
 # targets on the random sets whose task is admissible: median and p99 <= 3 median
 target = {"5x6": 0.8, "5x6_actuator": 0.8, "9x10": 1.5, "9x10_actuator": 1.5}
@@ -104,7 +107,8 @@ for s in json.loads(jr):
         s["target_median_us"] = target[s["set"]]
         s["within_target"] = bool(s["median_us"] <= target[s["set"]] and s["p99_us"] <= 3 * s["median_us"])
     random_sets.append(s)
-r = {"sns_random": random_sets,
+r = {"auth_per_tick": json.loads(ja),
+     "sns_random": random_sets,
      "tick_profile": tick.splitlines(),
      "sns_step": [dict(json.loads(j3), instructions_per_call=int(i3)),
                   dict(json.loads(j5), instructions_per_call=int(i5))],
@@ -136,6 +140,9 @@ for s in r["sns_random"]:
     print(f"  {s['set']:24s} {s['weight']:14s} {s['median_us']:9.2f} {s['p99_us']:7.2f} "
           f"{s['instructions_per_call'] or 0:10d}  {t}")
 print("\n".join(r["tick_profile"]))
+print("authentication per tick (docs/security.md):")
+for a in r["auth_per_tick"]:
+    print(f"  {a['case']:10s} {a['what']:56s} median {a['median_us']:.2f} us, p99 {a['p99_us']:.2f} us")
 print("SNS step of the thesis arms (total Jacobian + actuator weight + SNS):")
 for s in r["sns_step"]:
     print(f"  {s['case']}-VSA (n = {s['n']}, m = {s['m']}): median {s['median_us']:.2f} us, "

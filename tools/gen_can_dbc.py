@@ -2,7 +2,9 @@
 """Writes the DBC files of the CAN protocol (docs/can.md) from its layout: can/pcc.dbc (classic
 CAN, any arm up to 8 joints) and can/pcc_fd_3r.dbc, can/pcc_fd_5r.dbc (CAN FD, whose frames are
 as long as the arm's joints need, so one file per number of joints; --fd-joints N --out FILE for
-another). The C codec is firmware/can/pcc_can_codec.c; tests/test_can_dbc.py holds the two to
+another), and can/pcc_fd_3r_secoc.dbc, can/pcc_fd_5r_secoc.dbc (the authenticated FD layout:
+SYNC and STATE end in the freshness value's low 32 bits and a MAC of 64 bits; --secoc with
+--fd-joints for another size, 1..6). The C codec is firmware/can/pcc_can_codec.c; tests/test_can_dbc.py holds the two to
 each other. --check compares the shipped files instead of writing and fails on a difference."""
 import argparse
 import sys
@@ -175,11 +177,28 @@ def fd_len(nbytes):
     return next(n for n in (8, 12, 16, 20, 24, 32, 48, 64) if nbytes <= n)
 
 
-def fd(n_p):
+SECOC_BYTES = 12  # freshness 4 + MAC 8, at the end of the frame
+SECOC_MAX_JOINTS = 6
+
+
+def secoc_signals(length):
+    at = 8 * (length - SECOC_BYTES)
+    return [Signal("FRESHNESS", at, 32, comment="Freshness value, its low 32 bits: the sender's "
+                   "64-bit count that only increases (max(last + 1, realtime clock in us)); the "
+                   "receiver takes the smallest value above the last accepted one with these "
+                   "bits, within 2^31."),
+            Signal("MAC", at + 32, 64, comment="First 8 bytes of HMAC-SHA256(key, [id & 0xFF, "
+                   "id >> 8, len, freshness (64 bits, little-endian), bytes 2.." +
+                   str(length - SECOC_BYTES - 1) + "]), the bytes in frame order (decoded as a "
+                   "little-endian integer). The CRC covers it.")]
+
+
+def fd(n_p, secoc=False):
     f = FIELDS["fd"]
     nodes = ["RT", "ARM"]
     a, v = f["angle"], f["vsa"]
-    sync = Message(0x080, "SYNC", fd_len(3 + (40 * n_p + 7) // 8), "RT", ["ARM"],
+    extra = SECOC_BYTES if secoc else 0
+    sync = Message(0x080, "SYNC", fd_len(3 + (40 * n_p + 7) // 8 + extra), "RT", ["ARM"],
                    f"SYNC with the whole command of the {n_p} joints, every 1 ms (the tick).",
                    fd=True, cycle_ms=1)
     sync.signals = e2e(True, TICK)
@@ -189,7 +208,7 @@ def fd(n_p):
                                      f"Primary actuator position command of joint {j}"))
         sync.signals.append(position(f"phi_c{j}", at + 20, v,
                                      f"VSA actuator position command of joint {j}"))
-    state = Message(0x180 + NODE_ARM, "STATE", fd_len(3 + (60 * n_p + 7) // 8), "ARM", ["RT"],
+    state = Message(0x180 + NODE_ARM, "STATE", fd_len(3 + (60 * n_p + 7) // 8 + extra), "ARM", ["RT"],
                     f"State of the {n_p} joints, sampled at the SYNC. The runtime derives q_c, "
                     "tau and q_dot as on classic CAN.", fd=True, cycle_ms=1)
     state.signals = e2e(True, SAMPLE)
@@ -199,10 +218,19 @@ def fd(n_p):
             position(f"q_p{j}", at, a, f"Link angle of joint {j}, relative to the previous link"),
             position(f"phi_p{j}", at + 20, a, f"Primary actuator position of joint {j}"),
             position(f"phi_c{j}", at + 40, v, f"VSA actuator position of joint {j}")]
+    auth = ""
+    if secoc:
+        for m in (sync, state):
+            m.signals += secoc_signals(m.length)
+            m.comment += (" Authenticated: freshness and MAC in the last 12 bytes, zero padding "
+                          "before them.")
+        auth = (" Authenticated layout (SecOC style): SYNC and STATE carry freshness and a "
+                "truncated HMAC-SHA256; heartbeats and emergencies are not authenticated.")
     msgs = [sync, state] + status_messages([(NODE_ARM, "ARM")], nodes)
     return nodes, msgs, (f"pcc CAN protocol, CAN FD for {n_p} joints (1 Mbit/s arbitration, "
                          "data phase with bit-rate switch): one arm controller (node 1) and the "
-                         "runtime (node 127), one FD frame per direction and tick. docs/can.md.")
+                         "runtime (node 127), one FD frame per direction and tick." + auth +
+                         " docs/can.md.")
 
 
 def quote(text):
@@ -249,6 +277,8 @@ def files():
     out = {ROOT / "can" / "pcc.dbc": dbc(*classic(), False)}
     for n in SHIPPED_FD:
         out[ROOT / "can" / f"pcc_fd_{n}r.dbc"] = dbc(*fd(n), True)
+    for n in SHIPPED_FD:
+        out[ROOT / "can" / f"pcc_fd_{n}r_secoc.dbc"] = dbc(*fd(n, secoc=True), True)
     return out
 
 
@@ -257,6 +287,7 @@ def main():
     p.add_argument("--check", action="store_true", help="compare the shipped files, do not write")
     p.add_argument("--fd-joints", type=int, help="write the CAN FD file of this many joints")
     p.add_argument("--out", type=Path, help="with --fd-joints: where")
+    p.add_argument("--secoc", action="store_true", help="with --fd-joints: the authenticated layout")
     p.add_argument("--build", help="build directory with the generated message types "
                    "(default: $PCC_BUILD_DIR, else build/)")
     args = p.parse_args()
@@ -266,9 +297,10 @@ def main():
         print(f"gen_can_dbc: {e}", file=sys.stderr)
         return 2
     if args.fd_joints is not None:
-        if not 1 <= args.fd_joints <= MAX_JOINTS or args.out is None:
-            p.error("--fd-joints takes 1..8 and needs --out")
-        args.out.write_text(dbc(*fd(args.fd_joints), True))
+        top = SECOC_MAX_JOINTS if args.secoc else MAX_JOINTS
+        if not 1 <= args.fd_joints <= top or args.out is None:
+            p.error(f"--fd-joints takes 1..{top} and needs --out")
+        args.out.write_text(dbc(*fd(args.fd_joints, args.secoc), True))
         return 0
     stale = []
     for path, text in files().items():

@@ -6,13 +6,14 @@
 # which also fetches Debian's kernel package with apt-get download when it first runs; clang and
 # libclang-rt-dev (libFuzzer, ASan, UBSan) build the fuzz targets (docs/fuzzing.md); cppcheck
 # runs the MISRA C 2012 check of the firmware (tools/misra.sh, firmware/MISRA.md); rt-tests'
-# cyclictest measures the machine's wake-up latency beside the soak (tools/soak.sh).
+# cyclictest measures the machine's wake-up latency beside the soak (tools/soak.sh); libsodium
+# (HMAC-SHA256, SHA-256, Ed25519) authenticates messages and signs plans (firmware/auth/).
 # Idempotent and quick when nothing is missing; make, make test and make demo call it.
 set -eu
 cd "$(dirname "$0")/.."
 
 DEBS="build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev libcgal-dev
-liblcm-dev liblcm-bin libglib2.0-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev can-utils
+liblcm-dev liblcm-bin libglib2.0-dev libyaml-cpp-dev nlohmann-json3-dev libgtest-dev can-utils libsodium-dev
 valgrind gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm qemu-system-x86
 busybox-static clang libclang-rt-dev cppcheck rt-tests"
 

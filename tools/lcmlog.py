@@ -8,7 +8,10 @@ named in one line; a message must be exactly one of its type; and the plan file'
 (docs/plan_format.md): header first, knots in order each with its own CRC, count and CRC over
 all knots as the header says. The plan at every tick is pcc-rt's to compute (plan_samples).
 
-usage: lcmlog.py LOG [--build DIR] [--channel NAME] [--summary]
+usage: lcmlog.py LOG [--build DIR] [--channel NAME] [--summary] [--auth-key FILE [--auth-window S]]
+
+With --auth-key every message is first checked as a receiver with that key would, at the time
+the logger received it (docs/security.md); a refused one is counted by reason, not decoded.
 """
 import argparse
 import contextlib
@@ -23,6 +26,9 @@ import tempfile
 import zlib
 
 import lcm
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import pcc_auth  # noqa: E402  (beside this file)
 
 SYNC = 0xEDA1DA01
 EVENT_HEADER = struct.Struct(">Iqqii")  # sync, event number, timestamp, channel len, data len
@@ -76,7 +82,8 @@ def message_types(pcc):
 
 
 def decode(cls, data):
-    """data as one message of cls: the fingerprint first, nothing missing, nothing after it."""
+    """data as one message of cls: the fingerprint first, nothing missing, nothing after it but
+    an authentication trailer (docs/security.md; not verified here: pcc_auth.Opener does)."""
     name = type_name(cls)
     if len(data) < 8:
         raise LcmLogError(f"{name}: {len(data)} bytes, too short for a fingerprint")
@@ -88,8 +95,11 @@ def decode(cls, data):
         msg = cls.decode(buf)
     except (struct.error, ValueError):
         raise LcmLogError(f"{name}: truncated, {len(data)} bytes") from None
-    if buf.tell() != len(data):
-        raise LcmLogError(f"{name}: {len(data) - buf.tell()} bytes after the message")
+    after = len(data) - buf.tell()
+    if after == pcc_auth.TRAILER and pcc_auth.split(data)[1] is not None:
+        return msg
+    if after != 0:
+        raise LcmLogError(f"{name}: {after} bytes after the message")
     return msg
 
 
@@ -284,14 +294,22 @@ def _read_knot(path, k, ev, knot_t, n_v):
 
 def read_plan(path, pcc=None):
     """A plan file (docs/plan_format.md): (header, [knots]) after the format's checks: header
-    first, format version, then only knots, each with its own CRC, indices without gap, s from
+    first, format version, a signed plan's signature (kept, not verified, as header.signature),
+    then only knots, each with its own CRC, indices without gap, s from
     0 strictly increasing to s_end, the count and the CRC over all knots as the header says."""
     pcc = pcc or load_types()
     events = read_log(path)
     header = _read_header(path, events, pcc.plan_header_t)
     n_v = 3 * (header.n_q + header.m_x)
     knots, crc, s_prev = [], 0, None
-    for k, ev in enumerate(events[1:]):
+    first = 1
+    if len(events) > 1 and events[1].channel == "PCC_PLAN_SIGNATURE":
+        try:
+            header.signature = decode(pcc.plan_signature_t, events[1].data)
+        except LcmLogError as e:
+            raise LcmLogError(f"{path}: signature: {e}") from None
+        first = 2
+    for k, ev in enumerate(events[first:]):
         knot = _read_knot(path, k, ev, pcc.plan_knot_t, n_v)
         last = k == header.knot_count - 1
         if (k == 0 and knot.s != 0.0) or (k > 0 and not knot.s > s_prev) or (last and knot.s != header.s_end):
@@ -390,6 +408,21 @@ def _jsonable(v):
     return v
 
 
+def authenticate(events, key, window_us=None):
+    """Each event checked as a receiver holding key would take it, in log order, with the
+    event's timestamp as the receiver's clock: [(event, payload or None, reason)] with reason
+    "taken" or pcc_auth's refusal ("forged", "replayed", ...). One receiver per channel, as a
+    runtime subscribes its channels on one socket."""
+    openers, out = {}, []
+    for ev in events:
+        op = openers.setdefault(ev.channel, pcc_auth.Opener(key, window_us or pcc_auth.WINDOW_US))
+        try:
+            out.append((ev, op.open(ev.channel, ev.data, now=ev.timestamp), "taken"))
+        except pcc_auth.AuthError as e:
+            out.append((ev, None, e.reason))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("log")
@@ -397,13 +430,29 @@ def main(argv=None):
                     "(default: $PCC_BUILD_DIR, else build/)")
     ap.add_argument("--channel", help="only this channel")
     ap.add_argument("--summary", action="store_true", help="events per channel and type only")
+    ap.add_argument("--auth-key", help="check every message with this key file (pcc-hmac-sha256)")
+    ap.add_argument("--auth-window", type=float, default=2.0, help="with --auth-key: freshness window, s")
     args = ap.parse_args(argv)
     try:
         types = message_types(load_types(args.build))
         counts = {}
-        for ev in read_log(args.log):
-            if args.channel and ev.channel != args.channel:
+        events = [ev for ev in read_log(args.log) if not args.channel or ev.channel == args.channel]
+        checked = [(ev, ev.data, "") for ev in events]
+        if args.auth_key:
+            try:
+                key = pcc_auth.read_key(args.auth_key)
+            except (OSError, pcc_auth.AuthError) as e:
+                raise LcmLogError(f"--auth-key: {e}") from None
+            checked = authenticate(events, key, int(args.auth_window * 1e6))
+        for ev, data, reason in checked:
+            if data is None:
+                key = (ev.channel, f"refused: {reason}")
+                counts[key] = counts.get(key, 0) + 1
+                if not args.summary:
+                    print(json.dumps({"event": ev.eventnum, "timestamp": ev.timestamp, "channel": ev.channel,
+                                      "refused": reason}))
                 continue
+            ev.data = data
             try:
                 cls, msg = decode_any(ev.data, types)
             except LcmLogError as e:

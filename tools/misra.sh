@@ -12,7 +12,7 @@ start=$(date +%s)
 rc=0
 cppcheck --addon=misra --enable=warning,style,performance,portability --std=c11 \
   --error-exitcode=1 --suppressions-list=firmware/misra_suppressions.txt \
-  --inline-suppr -q -I firmware/core -I firmware/rt -I firmware/rt/host -I firmware/can -I lcm_types \
+  --inline-suppr -q -I firmware/core -I firmware/rt -I firmware/rt/host -I firmware/auth -I firmware/can -I lcm_types \
   -i firmware/core/test -i firmware/rt/test -i firmware/can/test -i firmware/rt/host/pcc_rt_arm_file.cc \
   --template='{file}:{line}: {severity} {id}: {message}' \
   firmware/core firmware/rt firmware/can || rc=$?

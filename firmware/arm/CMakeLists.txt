@@ -21,7 +21,7 @@ set(PCC_ARM_FLAGS -O2 -ffreestanding -fno-builtin -fno-stack-protector -fno-comm
   -ffunction-sections -fdata-sections -Wall -Wextra -Werror -Wshadow -Wconversion
   -Wno-sign-conversion -fstack-usage -fcallgraph-info=su)
 file(GLOB core_sources CONFIGURE_DEPENDS ${root}/firmware/core/*.c)
-set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_player.c
+set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_input_limits.c pcc_plan_store.c pcc_plan_player.c
   pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 list(TRANSFORM rt_sources PREPEND ${root}/firmware/rt/)
 

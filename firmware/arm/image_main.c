@@ -70,6 +70,8 @@ static int knot_encode(int64_t i, const double *q, const double *x) {
   k.s = (double)i / (double)(N_KNOTS - 1);
   k.n_v = N_V;
   k.v = v;
+  static uint8_t no_next; /* n_next = 0: nothing is copied, but not from NULL */
+  k.next = &no_next;
   const int len = pcc_plan_knot_t_encode(g_buf, 0, (int)sizeof g_buf, &k);
   if (len < 4) return -1;
   const uint32_t crc = pcc_crc32_update(0, g_buf, (size_t)len - 4u);
@@ -150,7 +152,7 @@ static int run(void) {
   int64_t k = 0;
   int failed = 0;
   for (int tick = 0; tick < PCC_ARM_TICKS; ++tick) {
-    const pcc_sup_input_t in = {1, 0, failed};
+    const pcc_sup_input_t in = {1, 0, failed, 0};
     const int state = pcc_supervisor_process(&g_sup, &in, DT_US);
     failed = 0;
     if (state != PCC_SUP_RUN) continue;

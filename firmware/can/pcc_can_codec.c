@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "pcc_can_e2e.h"
+#include "pcc_can_secoc.h"
 
 enum {
   CLASSIC_PAYLOAD = 12, /* first payload bit after CRC-8 and the 4-bit counter */
@@ -82,7 +83,11 @@ double pcc_can_dequantize(pcc_can_field_t f, uint32_t raw) {
 
 int pcc_can_cfg_check(const pcc_can_cfg_t *cfg) {
   if (cfg == 0 || (cfg->mode != PCC_CAN_CLASSIC && cfg->mode != PCC_CAN_FD) || cfg->n_p < 1 ||
-      cfg->n_p > PCC_MAX_JOINTS) {
+      cfg->n_p > PCC_MAX_JOINTS || (cfg->auth != 0 && cfg->auth != 1)) {
+    return PCC_CAN_ERR_ARG;
+  }
+  /* Authentication needs an FD frame with room for its 12 bytes. */
+  if (cfg->auth && (cfg->mode != PCC_CAN_FD || cfg->n_p > PCC_CAN_SECOC_MAX_JOINTS)) {
     return PCC_CAN_ERR_ARG;
   }
   return PCC_CAN_OK;
@@ -110,16 +115,19 @@ int pcc_can_state_frames(const pcc_can_cfg_t *cfg) {
   return cfg->mode == PCC_CAN_FD ? 1 : cfg->n_p;
 }
 
+/* Freshness and MAC at the end of an authenticated FD frame. */
+static int auth_bytes(const pcc_can_cfg_t *cfg) { return cfg->auth ? PCC_CAN_SECOC_BYTES : 0; }
+
 int pcc_can_cmd_len(const pcc_can_cfg_t *cfg) {
   if (pcc_can_cfg_check(cfg) != PCC_CAN_OK) return 0;
   if (cfg->mode == PCC_CAN_CLASSIC) return PCC_CAN_CLASSIC_LEN;
-  return pcc_can_fd_len((FD_PAYLOAD + FD_CMD_BITS * cfg->n_p + 7) / 8);
+  return pcc_can_fd_len((FD_PAYLOAD + FD_CMD_BITS * cfg->n_p + 7) / 8 + auth_bytes(cfg));
 }
 
 int pcc_can_state_len(const pcc_can_cfg_t *cfg) {
   if (pcc_can_cfg_check(cfg) != PCC_CAN_OK) return 0;
   if (cfg->mode == PCC_CAN_CLASSIC) return PCC_CAN_CLASSIC_LEN;
-  return pcc_can_fd_len((FD_PAYLOAD + FD_STATE_BITS * cfg->n_p + 7) / 8);
+  return pcc_can_fd_len((FD_PAYLOAD + FD_STATE_BITS * cfg->n_p + 7) / 8 + auth_bytes(cfg));
 }
 
 static void frame_start(pcc_can_frame_t *f, uint32_t id, int len, int fd) {

@@ -1,12 +1,16 @@
 /* pcc-can-codec: the CAN codec from the command line, for tests against the DBC files and for
  * making or reading frames by hand. Frames are written and read in cansend / candump -L syntax:
- * 080#0123... (classic) and 080##1... (FD, the digit after ## being the flags: 1 = BRS). */
+ * 080#0123... (classic) and 080##1... (FD, the digit after ## being the flags: 1 = BRS).
+ * --key-hex selects the authenticated FD layout (pcc_can_secoc.h) with HMAC-SHA256 by
+ * libsodium: encode writes freshness --fv and the MAC, decode verifies against --fv-last. */
+#include <sodium.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "pcc_can_codec.h"
 #include "pcc_can_load.h"
+#include "pcc_can_secoc.h"
 
 static const char *usage =
     "usage: pcc-can-codec encode cmd       [--mode classic|fd] --n N --tick T --phi LIST\n"
@@ -15,8 +19,11 @@ static const char *usage =
     "       pcc-can-codec encode emcy      --node N --code C [--joint J] [--reg R] [--info I] --counter C\n"
     "       pcc-can-codec decode           [--mode M] --n N FRAME...\n"
     "       pcc-can-codec load             [--mode M] --n N --rate HZ [--data-rate BPS]\n"
-    "                                      [--hb-period S] [--emcy-interval S]\n"
+    "                                      [--hb-period S] [--emcy-interval S] [--auth 0|1]\n"
     "LIST: comma-separated values (rad); --phi is [phi_p; phi_c], 2 N values.\n"
+    "Authenticated FD (--mode fd, N <= 6): encode cmd|state --key-hex K --fv V writes freshness\n"
+    "V and the MAC (K: 64 hex digits, the 32-byte key); decode --key-hex K [--fv-last L] verifies\n"
+    "(fv=, or error=mac / error=freshness), decode --auth 1 shows fv_low and mac unverified.\n"
     "Exit status: 0 ok, 1 a value or frame refused (error=NAME on stdout), 2 usage.\n";
 
 typedef struct {
@@ -25,6 +32,9 @@ typedef struct {
   const char *phi, *q_p, *phi_p, *phi_c;
   double rate, data_rate, hb_period, emcy_interval;
   int frames_at; /* argv index of the first frame (decode) */
+  int have_key;
+  uint8_t key[PCC_CAN_SECOC_KEY_LEN];
+  unsigned long long fv, fv_last;
 } args_t;
 
 static const char *err_name(int err) {
@@ -38,6 +48,8 @@ static const char *err_name(int err) {
     case PCC_CAN_ERR_REPEATED: return "repeated";
     case PCC_CAN_ERR_REORDERED: return "reordered";
     case PCC_CAN_ERR_MIXED: return "mixed";
+    case PCC_CAN_ERR_MAC: return "mac";
+    case PCC_CAN_ERR_FRESHNESS: return "freshness";
     default: return "unknown";
   }
 }
@@ -67,6 +79,29 @@ static int parse_int(const char *s, long long *out) {
   return end != s && *end == '\0';
 }
 
+static int parse_u64(const char *s, unsigned long long *out) {
+  char *end = 0;
+  if (*s == '-') return 0;
+  *out = strtoull(s, &end, 0);
+  return end != s && *end == '\0';
+}
+
+static int parse_key(const char *s, uint8_t *key) {
+  if (strlen(s) != 2u * PCC_CAN_SECOC_KEY_LEN) return 0;
+  for (int i = 0; i < PCC_CAN_SECOC_KEY_LEN; ++i) {
+    const char byte[3] = {s[2 * i], s[2 * i + 1], '\0'};
+    char *e = 0;
+    key[i] = (uint8_t)strtoul(byte, &e, 16);
+    if (*e != '\0' || byte[0] == '-' || byte[0] == '+' || byte[0] == ' ') return 0;
+  }
+  return 1;
+}
+
+/* pcc_can_mac_fn with the key of the command line. */
+static void hmac(void *user, const uint8_t *msg, int len, uint8_t *out) {
+  (void)crypto_auth_hmacsha256(out, msg, (unsigned long long)len, (const uint8_t *)user);
+}
+
 static int parse_real(const char *s, double *out) {
   char *end = 0;
   *out = strtod(s, &end);
@@ -84,6 +119,9 @@ static int parse_args(int argc, char **argv, int first, args_t *a) {
   a->hb_period = 0.1;
   a->emcy_interval = 0.0;
   a->frames_at = argc;
+  a->have_key = 0;
+  a->fv = a->fv_last = 0;
+  a->cfg.auth = 0;
   for (int i = first; i < argc; ++i) {
     const char *k = argv[i];
     if (strncmp(k, "--", 2) != 0) {
@@ -101,6 +139,14 @@ static int parse_args(int argc, char **argv, int first, args_t *a) {
       } else {
         return 0;
       }
+    } else if (strcmp(k, "--key-hex") == 0) {
+      if (!parse_key(v, a->key)) return 0;
+      a->have_key = 1;
+      a->cfg.auth = 1;
+    } else if (strcmp(k, "--fv") == 0) {
+      if (!parse_u64(v, &a->fv)) return 0;
+    } else if (strcmp(k, "--fv-last") == 0) {
+      if (!parse_u64(v, &a->fv_last)) return 0;
     } else if (strcmp(k, "--phi") == 0) {
       a->phi = v;
     } else if (strcmp(k, "--q-p") == 0) {
@@ -121,6 +167,9 @@ static int parse_args(int argc, char **argv, int first, args_t *a) {
       return 0;
     } else if (strcmp(k, "--n") == 0) {
       a->cfg.n_p = (int)n;
+    } else if (strcmp(k, "--auth") == 0) {
+      if (n != 0 && n != 1) return 0;
+      a->cfg.auth = (int)n;
     } else if (strcmp(k, "--tick") == 0) {
       a->tick = n;
     } else if (strcmp(k, "--seq") == 0) {
@@ -188,8 +237,18 @@ static int refused(int err) {
   return 1;
 }
 
-static int print_frames(const pcc_can_frame_t *f, int n) {
+/* Freshness and MAC into the authenticated frames (with --key-hex), then every frame out. */
+static int print_frames(const args_t *a, pcc_can_frame_t *f, int n) {
   if (n < 0) return refused(n);
+  uint8_t key[PCC_CAN_SECOC_KEY_LEN];
+  memcpy(key, a->key, sizeof key);
+  const pcc_can_secoc_t sec = {hmac, key};
+  for (int i = 0; i < n; ++i) {
+    if (a->have_key && pcc_can_secoc_applies(&a->cfg, &f[i])) {
+      const int err = pcc_can_secoc_protect(&sec, a->fv, &f[i]);
+      if (err != PCC_CAN_OK) return refused(err);
+    }
+  }
   for (int i = 0; i < n; ++i) print_frame(&f[i]);
   return 0;
 }
@@ -202,7 +261,8 @@ static int encode(const char *what, const args_t *a) {
     if (a->tick < 0 || parse_list(a->phi, c.phi, PCC_MAX_Q) != 2 * n) {
       return bad_usage("encode cmd needs --n, --tick and 2 N values in --phi");
     }
-    return print_frames(f, pcc_can_encode_cmd(&a->cfg, &c, f));
+    if (a->cfg.auth && !a->have_key) return bad_usage("authenticated frames need --key-hex");
+    return print_frames(a, f, pcc_can_encode_cmd(&a->cfg, &c, f));
   }
   if (strcmp(what, "state") == 0) {
     pcc_can_state_t s;
@@ -213,20 +273,21 @@ static int encode(const char *what, const args_t *a) {
         parse_list(a->phi_p, s.phi, n) != n || parse_list(a->phi_c, s.phi + n, n) != n) {
       return bad_usage("encode state needs --n, --seq and N values in --q-p, --phi-p, --phi-c");
     }
-    return print_frames(f, pcc_can_encode_state(&a->cfg, &s, f));
+    if (a->cfg.auth && !a->have_key) return bad_usage("authenticated frames need --key-hex");
+    return print_frames(a, f, pcc_can_encode_state(&a->cfg, &s, f));
   }
   if (a->node < 0 || a->counter < 0) return bad_usage("needs --node and --counter");
   if (strcmp(what, "heartbeat") == 0) {
     if (a->nmt < 0 || a->state < 0) return bad_usage("encode heartbeat needs --nmt and --state");
     const pcc_can_heartbeat_t hb = {(uint8_t)a->node, (uint8_t)a->nmt, (uint8_t)a->state,
                                     (uint8_t)a->reason};
-    return print_frames(f, pcc_can_encode_heartbeat(&hb, (unsigned)a->counter, f));
+    return print_frames(a, f, pcc_can_encode_heartbeat(&hb, (unsigned)a->counter, f));
   }
   if (strcmp(what, "emcy") == 0) {
     if (a->code < 0) return bad_usage("encode emcy needs --code");
     const pcc_can_emcy_t e = {(uint8_t)a->node, (uint8_t)a->joint, (uint16_t)a->code,
                               (uint8_t)a->reg, (uint16_t)a->info};
-    return print_frames(f, pcc_can_encode_emcy(&e, (unsigned)a->counter, f));
+    return print_frames(a, f, pcc_can_encode_emcy(&e, (unsigned)a->counter, f));
   }
   return bad_usage("encode what?");
 }
@@ -244,7 +305,16 @@ static int decode(int argc, char **argv, const args_t *a) {
     pcc_can_frame_t f;
     pcc_can_msg_t m;
     if (!parse_frame(argv[i], &f)) return bad_usage("a frame is ID#HEX or ID##FHEX");
-    const int err = pcc_can_decode(&a->cfg, &f, &m);
+    int err = pcc_can_decode(&a->cfg, &f, &m);
+    uint64_t fv = 0;
+    const int auth = err == PCC_CAN_OK && pcc_can_secoc_applies(&a->cfg, &f);
+    if (auth && a->have_key) {
+      /* as the receiver: after --fv-last, within the default window */
+      uint8_t key[PCC_CAN_SECOC_KEY_LEN];
+      memcpy(key, a->key, sizeof key);
+      const pcc_can_secoc_t sec = {hmac, key};
+      err = pcc_can_secoc_verify(&sec, a->fv_last, pcc_can_secoc_window_default(), &f, &fv);
+    }
     if (err != PCC_CAN_OK) {
       status = refused(err);
       continue;
@@ -260,6 +330,11 @@ static int decode(int argc, char **argv, const args_t *a) {
       printf(" joint=%u code=%u reg=%u info=%u", m.emcy.joint, m.emcy.code, m.emcy.reg,
              m.emcy.info);
     }
+    if (auth) {
+      printf(" fv_low=%lu mac=", (unsigned long)pcc_can_secoc_fv_low(&f));
+      for (int b = f.len - PCC_CAN_SECOC_MAC_BYTES; b < f.len; ++b) printf("%02X", f.data[b]);
+      if (a->have_key) printf(" fv=%llu", (unsigned long long)fv);
+    }
     printf("\n");
   }
   return status;
@@ -271,6 +346,7 @@ static int load(const args_t *a) {
   bus.data_bps = a->data_rate;
   bus.hb_period_s = a->hb_period;
   bus.emcy_interval_s = a->emcy_interval;
+  bus.auth = a->cfg.auth;
   pcc_can_load_t l;
   const int err = pcc_can_bus_load(a->cfg.n_p, a->rate, a->cfg.mode, &bus, &l);
   if (err != PCC_CAN_OK) return bad_usage("load needs --n 1..8 and --rate > 0");
@@ -288,6 +364,7 @@ int main(int argc, char **argv) {
   if (encoding && argc < 3) return bad_usage("encode what?");
   args_t a;
   if (!parse_args(argc, argv, encoding ? 3 : 2, &a)) return bad_usage("bad option");
+  if (a.have_key && sodium_init() < 0) return bad_usage("libsodium failed to initialise");
   if (encoding) return encode(argv[2], &a);
   if (strcmp(cmd, "decode") == 0) return decode(argc, argv, &a);
   if (strcmp(cmd, "load") == 0) return load(&a);

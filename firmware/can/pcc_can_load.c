@@ -8,6 +8,7 @@ void pcc_can_bus_default(pcc_can_bus_t *bus) {
   bus->data_bps = 2e6;
   bus->hb_period_s = 0.1;
   bus->emcy_interval_s = 0.0;
+  bus->auth = 0;
 }
 
 int pcc_can_classic_bits(int len) {
@@ -38,7 +39,7 @@ double pcc_can_frame_us(int len, int fd, const pcc_can_bus_t *bus) {
 
 int pcc_can_bus_load(int n_p, double rate_hz, pcc_can_mode_t mode, const pcc_can_bus_t *bus,
                      pcc_can_load_t *out) {
-  const pcc_can_cfg_t cfg = {mode, n_p};
+  const pcc_can_cfg_t cfg = {mode, n_p, bus != 0 ? bus->auth : 0};
   if (pcc_can_cfg_check(&cfg) != PCC_CAN_OK || bus == 0 || out == 0 || !(rate_hz > 0.0) ||
       !(bus->nominal_bps > 0.0) || bus->hb_period_s < 0.0 || bus->emcy_interval_s < 0.0) {
     return PCC_CAN_ERR_ARG;

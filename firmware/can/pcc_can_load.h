@@ -1,6 +1,7 @@
 /* Worst-case bus load of the protocol (docs/can.md, "Bus load"): the cyclic frames of every
  * tick in both directions plus every node's heartbeats (and, if asked, emergencies at their
- * inhibit limit), each frame at its longest bit stuffing, 11-bit identifiers.
+ * inhibit limit), each frame at its longest bit stuffing, 11-bit identifiers; with bus.auth the
+ * authenticated FD layout (pcc_can_secoc.h), whose frames are up to one FD length longer.
  *   classic frame of n bytes: 47 + 8 n + floor((33 + 8 n) / 4) bits (135 for n = 8)
  *   FD frame of n bytes: 34 bits at the nominal rate (SOF to BRS with up to 4 stuff bits, CRC
  *     delimiter, ACK, EOF, intermission) and, at the data rate, ESI, DLC, the data, the rest of
@@ -20,6 +21,7 @@ typedef struct {
   double data_bps;        /* FD data phase (bit-rate switch); default 2e6 */
   double hb_period_s;     /* every node's heartbeat period; default 0.1; 0: none */
   double emcy_interval_s; /* every node's emergency at this interval; default 0: none */
+  int auth;               /* 1: FD SYNC and STATE with freshness and MAC (12 bytes); default 0 */
 } pcc_can_bus_t;
 
 typedef struct {

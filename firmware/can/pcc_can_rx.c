@@ -44,6 +44,9 @@ int pcc_can_rx_init(pcc_can_rx_t *rx, const pcc_can_rx_cfg_t *cfg) {
       cfg->period_us < 1 || cfg->period_us > AGE_CAP_US / 256 || cfg->hb_timeout_us < 0) {
     return PCC_CAN_ERR_ARG;
   }
+  if (cfg->can.auth && (cfg->secoc.mac == 0 || cfg->fv_window > 2u * pcc_can_secoc_window_default())) {
+    return PCC_CAN_ERR_ARG;
+  }
   rx->cfg = *cfg;
   for (int i = 0; i < PCC_MAX_JOINTS; ++i) {
     pcc_can_peer_t *p = &rx->peer[i];
@@ -64,6 +67,8 @@ int pcc_can_rx_init(pcc_can_rx_t *rx, const pcc_can_rx_cfg_t *cfg) {
   rx->have_last = rx->last_counter = 0;
   rx->sample = rx->since_us = 0;
   zero(rx->last_q, PCC_MAX_Q);
+  rx->fv_last = cfg->fv_start;
+  if (rx->cfg.fv_window == 0u) rx->cfg.fv_window = pcc_can_secoc_window_default();
   rx->state.utime = rx->state.seq = 0;
   rx->state.n_q = 0;
   zero(rx->state.q, PCC_MAX_Q);
@@ -91,6 +96,8 @@ static int refuse(pcc_can_rx_t *rx, int err) {
     case PCC_CAN_ERR_REPEATED: st->repeated++; break;
     case PCC_CAN_ERR_REORDERED: st->reordered++; break;
     case PCC_CAN_ERR_MIXED: st->mixed++; break;
+    case PCC_CAN_ERR_MAC: st->auth_mac++; return err;      /* never applied; no HOLD by itself */
+    case PCC_CAN_ERR_FRESHNESS: st->auth_fresh++; return err;
     default: return err;
   }
   st->hold++;
@@ -241,6 +248,13 @@ int pcc_can_rx_frame(pcc_can_rx_t *rx, const pcc_can_frame_t *f) {
       if ((m.kind == PCC_CAN_MSG_CMD) != plant) {
         rx->stats.ignored++;
         return PCC_CAN_RX_NONE;
+      }
+      if (rx->cfg.can.auth) {
+        /* Before the counter sequence: a forged or replayed frame must not move it. */
+        uint64_t fv = 0;
+        const int a = pcc_can_secoc_verify(&rx->cfg.secoc, rx->fv_last, rx->cfg.fv_window, f, &fv);
+        if (a != PCC_CAN_OK) return refuse(rx, a);
+        rx->fv_last = fv; /* the sender used it: it is spent whatever follows */
       }
       r = take_cyclic(rx, &m);
       break;

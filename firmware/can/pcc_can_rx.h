@@ -17,6 +17,7 @@
 
 #include "pcc_can_codec.h"
 #include "pcc_can_e2e.h"
+#include "pcc_can_secoc.h"
 #include "pcc_vsa.h"
 
 #ifdef __cplusplus
@@ -40,13 +41,18 @@ typedef struct {
   int64_t period_us;       /* tick of the cyclic frames, > 0 */
   int64_t hb_timeout_us;   /* a peer silent this long after a heartbeat is a fault; 0: off */
   pcc_vsa_t vsa[PCC_MAX_JOINTS]; /* runtime role: every joint's VSA, pcc_vsa_init() done */
+  /* can.auth = 1: the peer's SYNC or STATE must verify (pcc_can_secoc.h) */
+  pcc_can_secoc_t secoc;   /* the MAC function, required with can.auth */
+  uint64_t fv_start;       /* freshness reference before the first frame: frames need more */
+  uint64_t fv_window;      /* accepted step of the freshness, 1..2^32; 0: 2^31 */
 } pcc_can_rx_cfg_t;
 
 /* Fault counters. hold counts the faults that should lead the runtime's supervisor to HOLD:
  * bad_dlc, bad_crc, repeated, reordered, mixed, hb_timeout, peer_fault and emcy. The others
  * are counted only: an unknown identifier belongs to another device, a lost frame leaves its
  * tick without a fresh message (stale-state detection acts on that), resync follows a
- * silence that was stale already. */
+ * silence that was stale already, and an authentication refusal (auth_mac, auth_fresh) is
+ * never applied and leaves the state to go stale: a forger must not stop the arm by it. */
 typedef struct {
   int64_t accepted;    /* frames that passed every check */
   int64_t ignored;     /* valid frames of the own direction */
@@ -62,6 +68,8 @@ typedef struct {
   int64_t hb_timeout;  /* peers whose heartbeats stopped */
   int64_t peer_fault;  /* peers whose heartbeat left (NMT operational, state INIT or RUN) */
   int64_t emcy;        /* emergencies other than error reset */
+  int64_t auth_mac;    /* authenticated frames whose MAC differs (forged, another key) */
+  int64_t auth_fresh;  /* authenticated frames replayed, older or beyond the window */
   int64_t hold;
 } pcc_can_rx_stats_t;
 
@@ -84,6 +92,7 @@ typedef struct {
   uint8_t have_last, last_counter;
   int64_t sample, since_us;
   double last_q[PCC_MAX_Q];
+  uint64_t fv_last;    /* freshness of the last authenticated frame accepted */
   /* results */
   pcc_can_state_t state;
   pcc_can_cmd_t cmd;

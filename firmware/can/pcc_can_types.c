@@ -12,6 +12,8 @@ const char *pcc_can_strerror(int err) {
     case PCC_CAN_ERR_REPEATED: return "repeated frame";
     case PCC_CAN_ERR_REORDERED: return "reordered frame";
     case PCC_CAN_ERR_MIXED: return "frame of another tick";
+    case PCC_CAN_ERR_MAC: return "authentication failed";
+    case PCC_CAN_ERR_FRESHNESS: return "replayed or stale frame";
     default: return "unknown error";
   }
 }

@@ -138,15 +138,19 @@ typedef enum {
   PCC_CAN_ERR_CRC = -6,       /* checksum differs */
   PCC_CAN_ERR_REPEATED = -7,  /* same counter as the last frame of this identifier */
   PCC_CAN_ERR_REORDERED = -8, /* counter older than the last frame of this identifier */
-  PCC_CAN_ERR_MIXED = -9      /* cyclic frame of another tick than the one being assembled */
+  PCC_CAN_ERR_MIXED = -9,     /* cyclic frame of another tick than the one being assembled */
+  PCC_CAN_ERR_MAC = -10,      /* authenticated frame whose MAC differs: forged or another key */
+  PCC_CAN_ERR_FRESHNESS = -11 /* authenticated frame replayed, older or beyond the window */
 } pcc_can_err_t;
 
 const char *pcc_can_strerror(int err);
 
-/* Which frames an arm uses: the mode and the number of joints (1..PCC_MAX_JOINTS). */
+/* Which frames an arm uses: the mode and the number of joints (1..PCC_MAX_JOINTS). auth = 1
+ * (FD only, n_p <= 6): SYNC and STATE carry freshness and MAC (pcc_can_secoc.h). */
 typedef struct {
   pcc_can_mode_t mode;
   int n_p;
+  int auth;
 } pcc_can_cfg_t;
 
 /* Counter modulus: 16 classic, 256 FD. */

@@ -27,7 +27,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/PccArmLcmGen.cmake)
 set(PCC_QEMU_FLAGS -O2 -ffp-contract=off -fno-common -ffunction-sections -fdata-sections -Wall -Wextra
   -Werror)
 file(GLOB core_sources CONFIGURE_DEPENDS ${root}/firmware/core/*.c)
-set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_plan_store.c pcc_plan_player.c
+set(rt_sources pcc_rt_types.c pcc_tick.c pcc_supervisor.c pcc_input_limits.c pcc_plan_store.c pcc_plan_player.c
   pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 list(TRANSFORM rt_sources PREPEND ${root}/firmware/rt/)
 

@@ -102,6 +102,7 @@ int main(void) {
   g_loop.echo = 1;
   if (pcc_plan_player_init(&g_player, &g_plan, 0) != PCC_RT_OK) return 5;
   if (pcc_runtime_init(&g_rt, &g_player, &g_cfg.tick, &sup, &pcc_transport_loop_ops, &g_loop) != PCC_RT_OK) return 5;
+  if (pcc_runtime_set_limits(&g_rt, &g_cfg.limits) != PCC_RT_OK) return 5;
   if (pcc_transport_loop_ops.open(&g_loop, 0) != PCC_RT_OK) return 6;
   (void)pcc_runtime_process(&g_rt, dt_us); /* the loopback plant starts where the plan starts */
   SYST_RVR = 0xFFFFFFu;

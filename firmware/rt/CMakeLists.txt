@@ -7,7 +7,7 @@
 #                      (library pcc_rt: the freestanding modules plus these; what programs link)
 set(PCC_RT_CORE_SOURCES pcc_rt_types.c pcc_tick.c pcc_supervisor.c)
 add_library(pcc_rt_freestanding STATIC ${PCC_RT_CORE_SOURCES}
-  pcc_plan_player.c pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
+  pcc_input_limits.c pcc_plan_player.c pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 target_include_directories(pcc_rt_freestanding PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pcc_rt_freestanding PUBLIC pcc_core pcc_lcm_types m)
 target_compile_options(pcc_rt_freestanding PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)
@@ -22,11 +22,12 @@ pcc_freestanding_check(rt_tick_freestanding ${PCC_RT_CORE_SOURCES} ${core_source
 # runtime modules a tick runs through, compiled with the runtime's optimization and per-function stack
 # sizes and call graphs (-fstack-usage -fcallgraph-info=su, GCC >= 10), never sanitized.
 if(PCC_STACK_USAGE)
-  set(PCC_RT_STACK_SOURCES ${PCC_RT_CORE_SOURCES} pcc_plan_player.c pcc_plan_store.c pcc_runtime.c
+  set(PCC_RT_STACK_SOURCES ${PCC_RT_CORE_SOURCES} pcc_input_limits.c pcc_plan_player.c pcc_plan_store.c pcc_runtime.c
     pcc_transport_loop.c host/pcc_transport_can.c host/pcc_can_socket.c)
   add_library(rt_stack_usage OBJECT ${PCC_RT_STACK_SOURCES} ${core_sources}
     ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_types.c ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_e2e.c
-    ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_codec.c ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_rx.c)
+    ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_codec.c ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_rx.c
+    ${CMAKE_SOURCE_DIR}/firmware/can/pcc_can_secoc.c)
   target_include_directories(rt_stack_usage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
     ${CMAKE_CURRENT_SOURCE_DIR}/host)
   target_link_libraries(rt_stack_usage PRIVATE pcc_core pcc_can pcc_lcm_types)
@@ -35,13 +36,15 @@ if(PCC_STACK_USAGE)
   add_dependencies(rt_stack_usage pcc_lcm_stack_usage)
   # pcc_runtime_process calls the transport through its operations table and the transport calls
   # back pcc_runtime_deliver: the indirect calls are resolved by hand (loopback and CAN transports;
-  # the LCM transport is liblcm underneath, whose stack is not the project's).
+  # the LCM transport is liblcm underneath, whose stack is not the project's; so is libsodium's
+  # HMAC behind the CAN FD MAC and the clock behind its freshness).
   add_test(NAME firmware.stack_usage
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/stack_usage.py
       --budget 16384 --root pcc_runtime_process --root pcc_tick_process
       --indirect pcc_runtime_process=loop_poll,loop_send,can_poll,can_send
       --indirect send_command=loop_send,can_send
       --indirect loop_poll=pcc_runtime_deliver --indirect can_poll=pcc_runtime_deliver
+      --indirect send_cmd=realtime_us --indirect pcc_can_secoc_protect=hmac --indirect pcc_can_secoc_verify=hmac
       ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/rt_stack_usage.dir
       ${CMAKE_BINARY_DIR}/lcm_types/CMakeFiles/pcc_lcm_stack_usage.dir)
   set_tests_properties(firmware.stack_usage PROPERTIES TIMEOUT 60)
@@ -70,7 +73,7 @@ set_tests_properties(rt.make_plan PROPERTIES FIXTURES_SETUP rt_plan TIMEOUT 120)
 
 file(GLOB rt_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cc)
 add_executable(rt_tests ${rt_tests})
-target_link_libraries(rt_tests PRIVATE pcc_rt GTest::gtest_main)
+target_link_libraries(rt_tests PRIVATE pcc_rt PkgConfig::SODIUM GTest::gtest_main)
 target_compile_options(rt_tests PRIVATE ${PCC_WARNINGS})
 target_compile_definitions(rt_tests PRIVATE PCC_RT_PLAN="${rt_plan}" PCC_RT_ARM_CONFIG="${rt_arm}"
   PCC_RT_CRANK_PLAN="${rt_crank_plan}" PCC_RT_LONG_PLAN="${rt_long_plan}" PCC_RT_CRANK_ARM="${rt_crank_arm}")

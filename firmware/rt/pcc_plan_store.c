@@ -9,8 +9,9 @@
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_knot_t.h"
 
-/* Encoded pcc.plan_knot_t: fingerprint (8), index (8), s (8), n_v (2), v (8 n_v), crc32 (4). */
-enum { KNOT_FIXED_BYTES = 30 };
+/* Encoded pcc.plan_knot_t: fingerprint (8), index (8), s (8), n_v (2), v (8 n_v), n_next (1),
+ * next (n_next: 0, or PCC_PLAN_NEXT_LEN in a signed plan), crc32 (4). */
+enum { KNOT_FIXED_BYTES = 31 };
 
 static int refuse(pcc_plan_store_t *st, int err, const char *what) {
   snprintf(st->why, sizeof st->why, "%s", what);
@@ -180,8 +181,11 @@ static void put_be(uint8_t *p, uint64_t v, int bytes) {
   }
 }
 
-int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const double *v, int n_v) {
-  if (buf == 0 || v == 0 || n_v < 1 || n_v > PCC_PLAN_MAX_STRIDE - 1 || cap < KNOT_FIXED_BYTES + 8 * n_v) {
+int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const double *v, int n_v,
+                         const uint8_t *next) {
+  const int n_next = next != 0 ? (int)PCC_PLAN_NEXT_LEN : 0;
+  if (buf == 0 || v == 0 || n_v < 1 || n_v > PCC_PLAN_MAX_STRIDE - 1 ||
+      cap < KNOT_FIXED_BYTES + 8 * n_v + n_next) {
     return PCC_RT_ERR_ARG;
   }
   uint64_t bits;
@@ -194,7 +198,9 @@ int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const d
     memcpy(&bits, &v[i], sizeof bits);
     put_be(buf + 26 + 8 * i, bits, 8);
   }
-  const int len = KNOT_FIXED_BYTES + 8 * n_v;
+  buf[26 + 8 * n_v] = (uint8_t)n_next;
+  if (n_next > 0) memcpy(buf + 27 + 8 * n_v, next, (size_t)n_next);
+  const int len = KNOT_FIXED_BYTES + 8 * n_v + n_next;
   put_be(buf + len - 4, pcc_crc32_update(0, buf, (size_t)len - 4u), 4);
   return len;
 }
@@ -232,8 +238,9 @@ int pcc_plan_store_knot(pcc_plan_store_t *st, const void *buf, int len) {
   }
   const uint8_t *b = (const uint8_t *)buf;
   const int n_v = 3 * (st->n_q + st->m_x);
-  if (len != KNOT_FIXED_BYTES + 8 * n_v || (int64_t)be_u64(b) != __pcc_plan_knot_t_get_hash() ||
-      (((int)b[24] << 8) | (int)b[25]) != n_v) {
+  const int n_next = len > 26 + 8 * n_v ? (int)b[26 + 8 * n_v] : -1;
+  if ((n_next != 0 && n_next != (int)PCC_PLAN_NEXT_LEN) || len != KNOT_FIXED_BYTES + 8 * n_v + n_next ||
+      (int64_t)be_u64(b) != __pcc_plan_knot_t_get_hash() || (((int)b[24] << 8) | (int)b[25]) != n_v) {
     snprintf(st->why, sizeof st->why,
              "plan: knot %lld does not decode as pcc.plan_knot_t with %d values (%d bytes)",
              (long long)st->loaded, n_v, len);

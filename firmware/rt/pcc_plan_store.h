@@ -21,6 +21,7 @@ extern "C" {
 
 enum {
   PCC_PLAN_WHY_LEN = 192,
+  PCC_PLAN_NEXT_LEN = 32, /* the chain hash a knot of a signed plan carries */
   PCC_PLAN_MAX_STRIDE = 1 + 3 * (PCC_MAX_Q + PCC_MAX_X) /* doubles per knot, largest arm */
 };
 
@@ -92,9 +93,13 @@ int pcc_plan_store_eval(const pcc_plan_store_t *st, double s, int64_t *hint, dou
 void pcc_plan_store_release(pcc_plan_store_t *st, int64_t i);
 
 /* A knot in its wire format (lcm_types/plan_knot_t.lcm), written by hand as it is read:
- * fingerprint, index, s, n_v, the n_v values, and the CRC-32 of those bytes. Returns the length
- * (30 + 8 n_v), or PCC_RT_ERR_ARG when buf holds fewer bytes or n_v is outside [1, 3 (16 + 9)]. */
-int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const double *v, int n_v);
+ * fingerprint, index, s, n_v, the n_v values, n_next and next (the PCC_PLAN_NEXT_LEN bytes at
+ * next, or none when next is NULL), and the CRC-32 of those bytes. Returns the length
+ * (31 + 8 n_v + n_next), or PCC_RT_ERR_ARG when buf holds fewer bytes or n_v is outside
+ * [1, 3 (16 + 9)]. The store takes knots with or without next (it does not check signatures:
+ * the host's plan reader does, pcc_plan_sign.h). */
+int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const double *v, int n_v,
+                         const uint8_t *next);
 
 /* Knot i's packed values, NULL unless it is held. */
 const double *pcc_plan_store_knot_at(const pcc_plan_store_t *st, int64_t i);

@@ -62,6 +62,14 @@ int pcc_plan_stream_frame(pcc_plan_stream_t *ps, const char *channel, const void
   return ps->state;
 }
 
+int pcc_plan_stream_refuse(pcc_plan_stream_t *ps, int err, const char *why) {
+  if (ps == 0 || ps->store == 0 || why == 0 || err >= 0) return PCC_RT_ERR_ARG;
+  if (ps->state == PCC_STREAM_FAILED) return ps->err;
+  snprintf(ps->store->why, sizeof ps->store->why, "%s", why);
+  (void)fail(ps, err);
+  return err;
+}
+
 int pcc_plan_stream_timeout(pcc_plan_stream_t *ps, int64_t timeout_ms) {
   if (ps == 0 || ps->store == 0 || timeout_ms < 0) return PCC_RT_ERR_ARG;
   if (ps->state == PCC_STREAM_COMPLETE) return PCC_RT_OK;

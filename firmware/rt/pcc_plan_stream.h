@@ -42,6 +42,10 @@ int pcc_plan_stream_init(pcc_plan_stream_t *ps, pcc_plan_store_t *store);
  * change nothing. */
 int pcc_plan_stream_frame(pcc_plan_stream_t *ps, const char *channel, const void *buf, int len);
 
+/* Ends the stream as FAILED with err and the line "plan stream: " why (a host check refused a
+ * frame, e.g. its signature). Returns err. */
+int pcc_plan_stream_refuse(pcc_plan_stream_t *ps, int err, const char *why);
+
 /* Ends a wait that timed out: FAILED with PCC_RT_ERR_TRUNCATED and the line "plan stream: no
  * plan header within S s (...)" or "plan stream: stopped at knot k of N (...)". Returns the
  * error, or PCC_RT_OK if the stream was already complete. */

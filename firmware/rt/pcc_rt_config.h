@@ -4,6 +4,7 @@
 #ifndef PCC_RT_CONFIG_H
 #define PCC_RT_CONFIG_H
 
+#include "pcc_input_limits.h"
 #include "pcc_tick.h"
 
 #ifdef __cplusplus
@@ -17,6 +18,7 @@ typedef struct {
   pcc_arm_t arm;
   pcc_tick_cfg_t tick;  /* tick.arm points at arm above once filled */
   int has_dynamics;     /* a dynamics section was given (the DYNAMIC feedforward needs it) */
+  pcc_input_limits_t limits; /* what the runtime takes from outside (runtime.input_limits) */
 } pcc_rt_config_t;
 
 #ifdef __cplusplus

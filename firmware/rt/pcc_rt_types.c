@@ -18,6 +18,7 @@ const char *pcc_rt_strerror(int err) {
     case PCC_RT_ERR_CORE: return "model core error";
     case PCC_RT_ERR_IO: return "transport error";
     case PCC_RT_ERR_DRY: return "streamed plan not there yet";
+    case PCC_RT_ERR_AUTH: return "signature refused";
     default: return "unknown error";
   }
 }

@@ -29,7 +29,8 @@ typedef enum {
   PCC_RT_ERR_CRC = -12,      /* CRC of a knot, or over the knots, differs */
   PCC_RT_ERR_CORE = -13,     /* the model core refused (see the tick's core_err) */
   PCC_RT_ERR_IO = -14,       /* transport could not send or receive */
-  PCC_RT_ERR_DRY = -15       /* a streamed plan has not arrived as far as the tick */
+  PCC_RT_ERR_DRY = -15,      /* a streamed plan has not arrived as far as the tick */
+  PCC_RT_ERR_AUTH = -16      /* a plan's signature, or a message's authentication, refused */
 } pcc_rt_err_t;
 
 /* Short name of an error code, for one-line messages. */

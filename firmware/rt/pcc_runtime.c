@@ -36,7 +36,24 @@ int pcc_runtime_init(pcc_runtime_t *rt, pcc_plan_player_t *player, const pcc_tic
   rt->tctx = tctx;
   rt->last_state_seq = INT64_MIN;
   rt->last_offset_seq = INT64_MIN;
+  rt->offset_tick = INT64_MIN / 2;
+  double rate = 0.0;
+  for (int i = 0; i < rt->tick.n; ++i) rate = fmax(rate, tick_cfg->phi_rate[i]);
+  pcc_input_limits_default(&rt->limits, rate);
+  rt->dt_us = 1;
   return PCC_RT_OK;
+}
+
+int pcc_runtime_set_limits(pcc_runtime_t *rt, const pcc_input_limits_t *limits) {
+  if (rt == 0 || pcc_input_limits_check(limits) != PCC_RT_OK) return PCC_RT_ERR_ARG;
+  rt->limits = *limits;
+  return PCC_RT_OK;
+}
+
+/* ticks since tick t, at least 1 */
+static int64_t since(const pcc_runtime_t *rt, int64_t t) {
+  const int64_t d = rt->tick_count - t;
+  return d >= 1 ? d : 1;
 }
 
 static void take_state(pcc_runtime_t *rt, const void *buf, int len) {
@@ -48,9 +65,20 @@ static void take_state(pcc_runtime_t *rt, const void *buf, int len) {
     rt->bad++;
     return;
   }
+  if (!pcc_input_limits_state_ok(&rt->limits, rt->tick.cfg.arm, s.q, s.phi, rt->have_state ? rt->q_last : 0,
+                                 rt->have_state ? rt->phi_last : 0, since(rt, rt->state_tick), rt->dt_us)) {
+    /* not taken: neither fresh nor a new last state, its seq not kept */
+    rt->refused++;
+    rt->states_refused++;
+    return;
+  }
   rt->last_state_seq = s.seq;
   rt->fresh = 1;
   rt->states_received++;
+  rt->have_state = 1;
+  rt->state_tick = rt->tick_count;
+  memcpy(rt->q_last, s.q, (size_t)n * sizeof(double));
+  memcpy(rt->phi_last, s.phi, (size_t)n * sizeof(double));
 }
 
 static void take_offset(pcc_runtime_t *rt, const void *buf, int len) {
@@ -61,6 +89,14 @@ static void take_offset(pcc_runtime_t *rt, const void *buf, int len) {
     rt->bad++;
     return;
   }
+  /* a cleared offset goes back to zero within the same bounds */
+  if (!pcc_input_limits_offset_ok(&rt->limits, rt->tick.cfg.m_p, m, o.n_x != 0 ? o.dx : kZero, rt->offset,
+                                  rt->cur.x + rt->tick.cfg.m_p, since(rt, rt->offset_tick))) {
+    rt->refused++;
+    rt->offsets_refused++;
+    return;
+  }
+  rt->offset_tick = rt->tick_count;
   rt->last_offset_seq = o.seq;
   rt->have_offset = o.n_x != 0;
   for (int i = 0; i < m; ++i) rt->offset[i] = rt->have_offset ? o.dx[i] : 0.0;
@@ -126,6 +162,9 @@ static int send_status(pcc_runtime_t *rt, int state, int64_t plan_index, double 
       .bad_frames = rt->bad_frames,
       .plan_knots = (int32_t)(plan->loaded - plan->first),
       .dry_ticks = rt->dry_ticks,
+      .offsets_refused = rt->offsets_refused,
+      .states_refused = rt->states_refused,
+      .auth_refused = rt->auth_refused != 0 ? *rt->auth_refused : 0,
   };
   return publish(rt, PCC_CH_RT_STATUS, pcc_rt_status_t_encode(rt->tx, 0, (int)sizeof rt->tx, &s));
 }
@@ -166,11 +205,21 @@ static int play(pcc_runtime_t *rt, int64_t dt_us) {
 int pcc_runtime_process(pcc_runtime_t *rt, int64_t dt_us) {
   if (rt == 0 || rt->player == 0 || dt_us < 1) return PCC_RT_ERR_ARG;
   rt->fresh = 0;
+  rt->refused = 0;
+  rt->dt_us = dt_us;
   rt->bad = rt->send_failed; /* a link that refused the last send counts as a bad frame */
   const int polled = rt->ops->poll(rt->tctx, pcc_runtime_deliver, rt);
   if (polled < 0) rt->bad++;
   rt->bad_frames += rt->bad;
-  const pcc_sup_input_t in = {rt->fresh, rt->bad, rt->tick_failed};
+  /* a run of refusals holds the arm until they pause for refusals_window ticks */
+  if (rt->refused > 0) {
+    rt->quiet_ticks = 0;
+    rt->refused_run = rt->refused_run < INT32_MAX - rt->refused ? rt->refused_run + rt->refused : INT32_MAX;
+  } else if (++rt->quiet_ticks >= rt->limits.refusals_window) {
+    rt->quiet_ticks = 0;
+    rt->refused_run = 0;
+  }
+  const pcc_sup_input_t in = {rt->fresh, rt->bad, rt->tick_failed, rt->refused_run >= rt->limits.refusals_hold};
   rt->tick_failed = 0;
   int state = pcc_supervisor_process(&rt->sup, &in, dt_us);
   if (state < 0) return state;

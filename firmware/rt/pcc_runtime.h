@@ -9,6 +9,7 @@
 
 #include <stdint.h>
 
+#include "pcc_input_limits.h"
 #include "pcc_plan_player.h"
 #include "pcc_supervisor.h"
 #include "pcc_tick.h"
@@ -35,8 +36,18 @@ typedef struct {
   int64_t last_state_seq, last_offset_seq;
   int have_offset;
   double offset[PCC_MAX_X];
-  int fresh, bad, tick_failed, send_failed;  /* since the last tick */
+  pcc_input_limits_t limits;
+  int64_t offset_tick;       /* tick the offset in force was taken at */
+  int have_state;            /* q_last, phi_last hold the last state taken, at tick state_tick */
+  int64_t state_tick;
+  double q_last[PCC_MAX_Q], phi_last[PCC_MAX_Q];
+  int64_t dt_us;             /* of the tick being processed */
+  int fresh, bad, refused, tick_failed, send_failed;  /* since the last tick */
+  int32_t refused_run;       /* refusals since the last pause of limits.refusals_window ticks */
+  int32_t quiet_ticks;       /* ticks since the last refusal */
   int64_t bad_frames, states_received, send_errors;
+  int64_t offsets_refused, states_refused;
+  const int64_t *auth_refused; /* NULL, or the transport's count of messages refused by authentication */
   /* timing, reported by the caller */
   int32_t compute_us, compute_max_us, late_us;
   int64_t deadline_misses;
@@ -47,6 +58,10 @@ typedef struct {
  * starts at the plan's first q. ops->open() is the caller's. */
 int pcc_runtime_init(pcc_runtime_t *rt, pcc_plan_player_t *player, const pcc_tick_cfg_t *tick_cfg,
                      const pcc_sup_cfg_t *sup_cfg, const pcc_transport_ops_t *ops, void *tctx);
+
+/* Replaces the input limits (pcc_runtime_init sets pcc_input_limits_default for the tick's
+ * actuator rate bounds). PCC_RT_ERR_ARG for limits pcc_input_limits_check refuses. */
+int pcc_runtime_set_limits(pcc_runtime_t *rt, const pcc_input_limits_t *limits);
 
 /* One tick of dt_us. Returns the supervisor state acted on, or a negative pcc_rt_err_t. */
 int pcc_runtime_process(pcc_runtime_t *rt, int64_t dt_us);

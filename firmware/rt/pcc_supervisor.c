@@ -41,7 +41,7 @@ int pcc_supervisor_process(pcc_supervisor_t *sup, const pcc_sup_input_t *in, int
   }
   sup->in_state++;
   sup->time_in_state_us += dt_us;
-  const int clean = in->fresh_state && in->bad_frames == 0 && !in->tick_failed;
+  const int clean = in->fresh_state && in->bad_frames == 0 && !in->tick_failed && !in->refused;
   switch (sup->state) {
     case PCC_SUP_INIT:
       if (clean) enter(sup, PCC_SUP_RUN, PCC_SUP_REASON_NONE);
@@ -51,6 +51,8 @@ int pcc_supervisor_process(pcc_supervisor_t *sup, const pcc_sup_input_t *in, int
         enter(sup, PCC_SUP_HOLD, PCC_SUP_REASON_TICK);
       } else if (in->bad_frames > 0) {
         enter(sup, PCC_SUP_HOLD, PCC_SUP_REASON_BAD_FRAME);
+      } else if (in->refused) {
+        enter(sup, PCC_SUP_HOLD, PCC_SUP_REASON_REFUSED);
       } else if (sup->stale >= sup->cfg.stale_ticks) {
         enter(sup, PCC_SUP_HOLD, PCC_SUP_REASON_STALE);
       }
@@ -58,7 +60,7 @@ int pcc_supervisor_process(pcc_supervisor_t *sup, const pcc_sup_input_t *in, int
     case PCC_SUP_HOLD:
       /* the plant's clock is not the runtime's: a tick without a new state, its neighbour with
        * two, is jitter, not a lost link; resume after resume_ticks ticks with a recent state */
-      sup->good = sup->stale <= PCC_SUP_RESUME_MAX_AGE && in->bad_frames == 0 && !in->tick_failed
+      sup->good = sup->stale <= PCC_SUP_RESUME_MAX_AGE && in->bad_frames == 0 && !in->tick_failed && !in->refused
                       ? sup->good + 1
                       : 0;
       if (sup->good >= sup->cfg.resume_ticks) {

@@ -1,7 +1,8 @@
 /* Supervisor: INIT -> RUN -> HOLD -> FAULT (docs/architecture.md, runtime tick step 4).
  *   INIT  waits for the first valid joint state, then RUN.
  *   RUN   plays the plan; a stale joint state (no fresh one for stale_ticks ticks), a bad frame
- *         (malformed, out of order, non-finite) or a failed tick leads to HOLD.
+ *         (malformed, out of order, non-finite), a failed tick or a run of refused inputs
+ *         (pcc_input_limits.h) leads to HOLD.
  *   HOLD  pauses the plan and repeats the last safe command; resume_ticks consecutive ticks with
  *         a recent state (at most PCC_SUP_RESUME_MAX_AGE ticks old) and no bad frame return to
  *         RUN; fault_ticks ticks in HOLD lead to FAULT.
@@ -31,7 +32,8 @@ typedef enum {
   PCC_SUP_REASON_BAD_FRAME = 2,    /* malformed, out-of-order or non-finite message */
   PCC_SUP_REASON_TICK = 3,         /* the tick refused to produce a command */
   PCC_SUP_REASON_HOLD_TIMEOUT = 4, /* HOLD lasted fault_ticks */
-  PCC_SUP_REASON_PLAN_DRY = 5      /* held by the runtime: a streamed plan has not arrived */
+  PCC_SUP_REASON_PLAN_DRY = 5,     /* held by the runtime: a streamed plan has not arrived */
+  PCC_SUP_REASON_REFUSED = 6       /* a run of offsets or states beyond the input limits */
 } pcc_sup_reason_t;
 
 typedef struct {
@@ -45,6 +47,7 @@ typedef struct {
   int fresh_state;   /* a valid joint state arrived */
   int bad_frames;    /* messages refused */
   int tick_failed;   /* the previous tick returned an error */
+  int refused;       /* a run of inputs refused by the input limits (pcc_input_limits.h) */
 } pcc_sup_input_t;
 
 typedef struct {

@@ -7,6 +7,10 @@
 #include "model/errors.h"
 #include "model/task_file.h"
 
+extern "C" {
+#include "pcc_key_file.h"
+}
+
 namespace pcc {
 
 const char* const kUsage = R"(usage: pcc-plan MODE TASK.yaml [options]
@@ -67,6 +71,8 @@ options:
                         plays N by default (pcc-rt --turns overrides it)
   --unroll              --out: knots for every one of the N passes (a plan that is not
                         periodic, e.g. to stream it), not one periodic pass
+  --sign KEY            --out: sign the plan with the Ed25519 key file KEY (pcc-keygen sign;
+                        mode 0600); pcc-rt --trust-key KEY.pub plays only plans so signed
   --ramp S              --out: speed up from rest over the first S seconds and slow down to rest
                         over the last S (overrides execution.ramp_s, default 0: full speed from
                         start to end); the plan lasts N duration_s + S seconds
@@ -142,6 +148,7 @@ Args ParseArgs(int argc, char** argv) {
     else if (s == "--out") a.out = value("--out");
     else if (s == "--plot") a.plot = value("--plot");
     else if (s == "--unroll") a.unroll = true;
+    else if (s == "--sign") a.sign = value("--sign");
     else if (s == "--dot") a.dot = value("--dot");
     else if (s == "--env") a.env = value("--env");
     else if (s == "--psi") {
@@ -198,6 +205,14 @@ Args ParseArgs(int argc, char** argv) {
   }
   if (a.period_start && a.mode != Mode::kRoadmap) throw InputError("--period-start goes with the roadmap mode");
   if (a.all_classes && a.mode != Mode::kGlobal) throw InputError("--all-classes goes with the global mode");
+  if (!a.sign.empty()) {
+    if (a.out.empty()) throw InputError("--sign goes with --out");
+    // read before planning, so a key that cannot be used stops the run at once
+    char why[PCC_KEY_WHY_LEN];
+    if (pcc_key_file_read(a.sign.c_str(), PCC_KEY_SIGN_SECRET, a.sign_seed.data(), why, sizeof why) != PCC_KEY_OK) {
+      throw InputError(std::string("--sign: ") + why);
+    }
+  }
   return a;
 }
 

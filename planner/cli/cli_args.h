@@ -1,6 +1,8 @@
 // Command line of pcc-plan: options, usage text, parsing (errors throw InputError).
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -27,6 +29,8 @@ struct Args {
   std::optional<std::string> boundary;
   std::optional<int> turns;     // overrides execution.turns
   bool unroll = false;          // --unroll: every pass as knots
+  std::string sign;             // --sign KEY: the signing key file (pcc-keygen sign)
+  std::array<uint8_t, 32> sign_seed{};  // read from it at parse time
   std::optional<double> ramp;   // overrides execution.ramp_s, seconds
 };
 

@@ -645,6 +645,8 @@ void ExportPlan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& m
   pcc::PlanExportOptions opt;
   opt.unroll = args.unroll;
   opt.periodic = spec.boundary == pcc::Boundary::kPeriodic;
+  opt.sign = !args.sign.empty();
+  opt.sign_seed = args.sign_seed;
   const pcc::PlanExportInfo info = pcc::WritePlan(outputs->Add(args.out), model, *spec.path, solver, p.path,
                                                   spec.execution, spec.integrator.task_tol, p.homotopy_class, opt);
   (*summary)["plan"] = {{"file", args.out},
@@ -656,6 +658,7 @@ void ExportPlan(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& m
                         {"turns", spec.execution.turns},
                         {"ramp_s", spec.execution.ramp_s},
                         {"knots_crc32", info.knots_crc32},
+                        {"signer", info.signer.empty() ? nlohmann::json(nullptr) : nlohmann::json(info.signer)},
                         {"checked_ticks", info.checked_ticks},
                         {"max_task_error", info.max_task_error},
                         {"interpolation", {{"position", info.interp_position},

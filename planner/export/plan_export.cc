@@ -18,6 +18,8 @@ extern "C" {
 #include "pcc_channels.h"
 #include "pcc_crc32.h"
 #include "pcc_hermite.h"
+#include "pcc_plan_sign.h"
+#include "pcc_plan_signature_t.h"
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_player.h"
 #include "pcc_plan_store.h"
@@ -168,8 +170,9 @@ void Refine(const KnotMaker& maker, const KnotBudget& budget, KnotMap* knots) {
 std::vector<uint8_t> EncodeKnot(long index, double s, const Knot& k) {
   std::vector<double> v;
   for (const VectorXd* part : {&k.q, &k.q_s, &k.q_ss, &k.x, &k.x_s, &k.x_ss}) v.insert(v.end(), part->data(), part->data() + part->size());
-  std::vector<uint8_t> buf(30 + 8 * v.size());
-  const int len = pcc_plan_knot_encode(buf.data(), static_cast<int>(buf.size()), index, s, v.data(), static_cast<int>(v.size()));
+  std::vector<uint8_t> buf(31 + 8 * v.size());
+  const int len = pcc_plan_knot_encode(buf.data(), static_cast<int>(buf.size()), index, s, v.data(), static_cast<int>(v.size()),
+                                       nullptr);
   if (len != static_cast<int>(buf.size())) throw std::logic_error("plan export: knot encoding refused");
   return buf;
 }
@@ -236,6 +239,66 @@ struct Encoded {
   std::vector<std::vector<uint8_t>> knots;
   std::vector<int64_t> utimes;
 };
+
+// Signs the plan (pcc_plan_sign.h): each knot re-encoded, last to first, with the hash of the
+// one after it; the header's CRC over the knots follows; the signature covers the header and the
+// chain's head. The signed plan is read back through the verifier and the store. Returns the
+// encoded pcc.plan_signature_t.
+std::vector<uint8_t> SignPlan(const std::array<uint8_t, 32>& seed, const Model& model, int64_t dt_us, Encoded* enc,
+                              std::string* signer) {
+  const int n_v = 3 * (enc->header.n_q + enc->header.m_x);
+  uint8_t next[PCC_PLAN_HASH_LEN] = {};
+  for (size_t i = enc->knots.size(); i-- > 0;) {
+    std::vector<uint8_t>& k = enc->knots[i];
+    const size_t at = 26 + 8 * static_cast<size_t>(n_v);
+    if (k.size() != at + 5) throw std::logic_error("plan export: unexpected knot layout");
+    k.resize(at + 1 + PCC_PLAN_NEXT_LEN + 4);
+    k[at] = PCC_PLAN_NEXT_LEN;
+    std::memcpy(&k[at + 1], next, PCC_PLAN_NEXT_LEN);
+    const uint32_t crc = pcc_crc32_update(0, k.data(), k.size() - 4);
+    for (int b = 0; b < 4; ++b) k[k.size() - 4 + b] = static_cast<uint8_t>(crc >> (24 - 8 * b));
+    pcc_plan_knot_hash(k.data(), static_cast<int>(k.size()), next);
+  }
+  uint32_t crc = 0;
+  for (const auto& k : enc->knots) crc = pcc_crc32_update(crc, k.data(), k.size());
+  enc->header.knots_crc32 = static_cast<int32_t>(crc);
+  enc->header_bytes.resize(pcc_plan_header_t_encoded_size(&enc->header));
+  pcc_plan_header_t_encode(enc->header_bytes.data(), 0, static_cast<int>(enc->header_bytes.size()), &enc->header);
+  pcc_plan_signature_t sig{};
+  if (pcc_plan_sign(seed.data(), enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size()), next,
+                    sig.public_key, sig.signature) != 0) {
+    throw InputError("plan: cannot sign (libsodium did not start)");
+  }
+  std::memcpy(sig.chain_head, next, sizeof next);
+  std::vector<uint8_t> out(static_cast<size_t>(pcc_plan_signature_t_encoded_size(&sig)));
+  pcc_plan_signature_t_encode(out.data(), 0, static_cast<int>(out.size()), &sig);
+
+  // read back as pcc-rt --trust-key reads it
+  pcc_plan_verify_t v;
+  const uint8_t(*keys)[PCC_KEY_LEN] = &sig.public_key;
+  std::vector<double> pool(enc->knots.size() * static_cast<size_t>(1 + n_v));
+  pcc_plan_store_t st;
+  pcc_plan_store_init(&st, &model.arm(), model.arm_name().c_str(), model.m_p(), dt_us, pool.data(), pool.size());
+  bool ok = pcc_plan_verify_init(&v, keys, 1) == 0 &&
+            pcc_plan_verify_frame(&v, PCC_CH_PLAN_HEADER, enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size())) == PCC_VERIFY_PASS &&
+            pcc_plan_store_header(&st, enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size())) == PCC_RT_OK &&
+            pcc_plan_verify_frame(&v, PCC_CH_PLAN_SIGNATURE, out.data(), static_cast<int>(out.size())) == PCC_VERIFY_TAKEN;
+  for (size_t i = 0; ok && i < enc->knots.size(); ++i) {
+    const auto& k = enc->knots[i];
+    ok = pcc_plan_verify_frame(&v, PCC_CH_PLAN_KNOT, k.data(), static_cast<int>(k.size())) == PCC_VERIFY_PASS &&
+         pcc_plan_store_knot(&st, k.data(), static_cast<int>(k.size())) == PCC_RT_OK;
+  }
+  if (!ok || pcc_plan_store_finish(&st) != PCC_RT_OK) {
+    throw std::logic_error(std::string("plan export: the signed plan is refused: ") + v.why + st.why);
+  }
+  static const char kHex[] = "0123456789abcdef";
+  signer->clear();
+  for (uint8_t b : sig.public_key) {
+    signer->push_back(kHex[b >> 4]);
+    signer->push_back(kHex[b & 15]);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -441,6 +504,8 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   enc.header.interp_joint = info.interp_joint;
   enc.header_bytes.resize(pcc_plan_header_t_encoded_size(&enc.header));
   pcc_plan_header_t_encode(enc.header_bytes.data(), 0, static_cast<int>(enc.header_bytes.size()), &enc.header);
+  std::vector<uint8_t> signature;
+  if (options.sign) signature = SignPlan(options.sign_seed, model, info.dt_us, &enc, &info.signer);
   info.knot_count = static_cast<long>(enc.knots.size());
   info.knots_crc32 = static_cast<uint32_t>(enc.header.knots_crc32);
 
@@ -448,6 +513,7 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   if (!log) throw InputError(path + ": cannot create plan log");
   try {
     WriteEvent(log, PCC_CH_PLAN_HEADER, 0, enc.header_bytes);
+    if (!signature.empty()) WriteEvent(log, PCC_CH_PLAN_SIGNATURE, 0, signature);
     for (size_t i = 0; i < enc.knots.size(); ++i) WriteEvent(log, PCC_CH_PLAN_KNOT, enc.utimes[i], enc.knots[i]);
   } catch (...) {
     lcm_eventlog_destroy(log);

@@ -2,6 +2,7 @@
 // the time law in the header, written as an LCM log (docs/plan_format.md).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,8 @@ struct PlanExportOptions {
   KnotBudget budget;
   bool unroll = false;  // a periodic path played N turns: knots for every pass, not one
   bool periodic = false;  // the task's boundary is periodic: a path that closes is written as one pass
+  bool sign = false;      // sign the plan with sign_seed (Ed25519, docs/security.md)
+  std::array<uint8_t, 32> sign_seed{};
 };
 
 struct PlanExportInfo {
@@ -61,6 +64,7 @@ struct PlanExportInfo {
   double duration_s = 0.0;      // of the whole plan: turns * execution.duration_s + ramp_s
   bool periodic = false;
   unsigned knots_crc32 = 0;
+  std::string signer;           // signed plans: the signer's public key, hex
   long checked_ticks = 0;       // ticks the interpolant was checked at
   double max_task_error = 0.0;  // |f(q_H) - x| over those ticks (the interpolant on the task)
   double interp_position = 0.0, interp_compliance = 0.0, interp_reference = 0.0, interp_joint = 0.0;

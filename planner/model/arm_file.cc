@@ -51,12 +51,50 @@ void ParseDynamics(const YAML::Node& n, int n_p, RuntimeSpec* rt) {
   }
 }
 
+// runtime.input_limits: every bound > 0 (.inf allowed), refusals_hold a count >= 1.
+void ParseInputLimits(const YAML::Node& n, InputLimitsSpec* lim) {
+  const std::string w = "runtime.input_limits";
+  CheckKeys(n, w, {"offset", "joint_state", "refusals_hold", "refusals_window"});
+  auto positive = [](const YAML::Node& v, const std::string& where) {
+    const double x = Positive(v, where);
+    return std::optional<double>(x);
+  };
+  if (const YAML::Node o = n["offset"]) {
+    CheckKeys(o, w + ".offset", {"position", "position_step", "compliance", "compliance_step"});
+    if (o["position"]) lim->offset_position = positive(o["position"], w + ".offset.position");
+    if (o["position_step"]) lim->offset_position_step = positive(o["position_step"], w + ".offset.position_step");
+    if (o["compliance"]) lim->offset_compliance = positive(o["compliance"], w + ".offset.compliance");
+    if (o["compliance_step"]) lim->offset_compliance_step = positive(o["compliance_step"], w + ".offset.compliance_step");
+  }
+  if (const YAML::Node j = n["joint_state"]) {
+    CheckKeys(j, w + ".joint_state", {"margin", "rate"});
+    if (const YAML::Node m = j["margin"]) {
+      CheckKeys(m, w + ".joint_state.margin", {"angle", "compliance"});
+      if (m["angle"]) lim->state_margin_angle = positive(m["angle"], w + ".joint_state.margin.angle");
+      if (m["compliance"]) lim->state_margin_compliance = positive(m["compliance"], w + ".joint_state.margin.compliance");
+    }
+    if (const YAML::Node r = j["rate"]) {
+      CheckKeys(r, w + ".joint_state.rate", {"angle", "actuator"});
+      if (r["angle"]) lim->state_angle_rate = positive(r["angle"], w + ".joint_state.rate.angle");
+      if (r["actuator"]) lim->state_actuator_rate = positive(r["actuator"], w + ".joint_state.rate.actuator");
+    }
+  }
+  auto count = [&](const char* key) {
+    const double v = Positive(n[key], w + "." + key);
+    if (v != std::floor(v) || v > 1e6) Fail(w + "." + key, "expected a whole count in [1, 1000000]");
+    return static_cast<int>(v);
+  };
+  if (n["refusals_hold"]) lim->refusals_hold = count("refusals_hold");
+  if (n["refusals_window"]) lim->refusals_window = count("refusals_window");
+}
+
 RuntimeSpec ParseRuntime(const YAML::Node& n, int n_p) {
   const std::string w = "runtime";
   RuntimeSpec rt;
   if (!n) return rt;
   CheckKeys(n, w, {"coordinates", "criterion", "gain", "null_gain", "joint_rate", "actuator", "dynamics",
-                   "feedforward"});
+                   "feedforward", "input_limits"});
+  if (n["input_limits"]) ParseInputLimits(n["input_limits"], &rt.input_limits);
   if (n["coordinates"]) {
     const std::string c = Word(n["coordinates"], w + ".coordinates");
     if (c == "particle") rt.m_p = 2;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "model/task_file.h"
@@ -11,6 +12,13 @@ namespace pcc {
 
 // How the runtime turns the corrected q into actuator commands (docs/runtime.md#feedforward).
 enum class Feedforward { kStatic, kDynamic, kNone };
+
+// runtime.input_limits (pcc_input_limits.h): each unset one keeps the runtime's default.
+struct InputLimitsSpec {
+  std::optional<double> offset_position, offset_position_step, offset_compliance, offset_compliance_step;
+  std::optional<double> state_margin_angle, state_margin_compliance, state_angle_rate, state_actuator_rate;
+  std::optional<int> refusals_hold, refusals_window;
+};
 
 struct RuntimeSpec {
   int m_p = 2;                                   // coordinates: particle 2, general 3
@@ -27,6 +35,7 @@ struct RuntimeSpec {
   double joint_damping = 0.0;                    // b, N m s / rad
   double actuator_time_constant = 0.0;           // T_a of the actuators' first-order lag, s
   Feedforward feedforward = Feedforward::kStatic;  // kDynamic by default with dynamics
+  InputLimitsSpec input_limits;
 };
 
 struct ArmFile {

@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "../../firmware/rt/test/rt_test_util.h"
+#include "model/errors.h"
 #include "model/initial_config.h"
 #include "model/task_file.h"
 
@@ -100,6 +101,57 @@ TEST_F(SimCan, RuntimeAndSimulatorPlayTheBlockPlanOverCanFrames) {
   EXPECT_EQ(node.counters().frames_rx, can.stats.frames_tx);
   // the bound of the LCM loop in free space (sim_lcm_test.cc, RuntimeAndPlantFollowTheBlockPlan)
   EXPECT_LT(max_plan_error, 3e-2);
+}
+
+// Authenticated CAN FD both ways with the same key: the plan plays as without; with another key
+// on the plant no command is applied (each counted), no state is sent, and the runtime never
+// leaves INIT; the refusals hold nothing.
+TEST_F(SimCan, AuthenticatedFdPlaysAndAWrongKeyIsRefused) {
+  for (const bool same : {true, false}) {
+    int pv[2] = {-1, -1};
+    ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK, 0, pv), 0);
+    pcc_transport_can_t fd_can;
+    ASSERT_EQ(pcc_transport_can_init(&fd_can, &fx.cfg.arm, PCC_CAN_FD, 1000), PCC_RT_OK);
+    fd_can.open_fn = OpenPair;
+    fd_can.open_user = &pv[0];
+    uint8_t key[PCC_CAN_SECOC_KEY_LEN], other[PCC_CAN_SECOC_KEY_LEN];
+    for (int i = 0; i < PCC_CAN_SECOC_KEY_LEN; ++i) key[i] = static_cast<uint8_t>(3 * i + 1), other[i] = static_cast<uint8_t>(3 * i + 2);
+    ASSERT_EQ(pcc_transport_can_set_key(&fd_can, key), PCC_RT_OK);
+    ASSERT_EQ(pcc_transport_can_ops.open(&fd_can, "pair"), PCC_RT_OK);
+    Simulator fd_sim{model, StartConfiguration(spec, model).q, Environment{}, PlantParams{}, SimOptions{}};
+    SimCanNode node(&fd_sim, pv[1], PCC_CAN_FD, nullptr, nullptr);
+    node.SetAuthKey(same ? key : other);
+    pcc_runtime_t fd_rt;
+    ASSERT_EQ(pcc_runtime_init(&fd_rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_can_ops, &fd_can), PCC_RT_OK);
+    const int ticks = 1500;
+    for (int k = 0; k < ticks; ++k) {
+      ASSERT_TRUE(node.Step());
+      pcc_runtime_process(&fd_rt, 1000);
+      ASSERT_GE(node.Receive(), 0);
+    }
+    if (same) {
+      EXPECT_EQ(fd_rt.sup.state, PCC_SUP_RUN);
+      EXPECT_EQ(fd_rt.bad_frames, 0);
+      EXPECT_EQ(node.counters().commands, ticks);
+      EXPECT_EQ(node.counters().auth_refused, 0);
+      EXPECT_EQ(fd_can.stats.auth_refused, 0);
+      EXPECT_EQ(fd_can.stats.states, ticks - 1);
+    } else {
+      EXPECT_EQ(fd_rt.sup.state, PCC_SUP_INIT);  // no state ever verified: it never ran
+      EXPECT_EQ(fd_rt.bad_frames, 0);
+      EXPECT_EQ(node.counters().commands, 0);
+      EXPECT_EQ(node.rx_stats().auth_mac, ticks);
+      EXPECT_EQ(node.rx_stats().hold, 0);
+      EXPECT_EQ(fd_can.stats.states, 0);
+      EXPECT_EQ(fd_can.rx.stats.bad_crc + fd_can.rx.stats.bad_dlc, 0);
+    }
+    pcc_transport_can_ops.close(&fd_can);
+    close(pv[1]);
+  }
+  // classic CAN has no room for a MAC
+  SimCanNode classic(&sim, sv[1], PCC_CAN_CLASSIC, nullptr, nullptr);
+  uint8_t key[PCC_CAN_SECOC_KEY_LEN] = {1};
+  EXPECT_THROW(classic.SetAuthKey(key), InputError);
 }
 
 // pcc-sim --link-loss-at S:D over CAN: the plant is silent for 300 ticks in the middle of the

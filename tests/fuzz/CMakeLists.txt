@@ -3,7 +3,7 @@
 # target links libFuzzer. In the normal build only the ctest tests are defined: fuzz.build
 # configures and builds that clang build, fuzz.<target> replays the target's regression inputs
 # and runs it briefly from its seed corpus with a fixed seed; all skip when clang is missing.
-set(PCC_FUZZ_TARGETS plan_file plan_store runtime can task_yaml rt_config)
+set(PCC_FUZZ_TARGETS plan_file plan_store runtime can task_yaml rt_config auth)
 
 if(PCC_FUZZ)
   foreach(t ${PCC_FUZZ_TARGETS})
@@ -19,6 +19,7 @@ if(PCC_FUZZ)
   target_link_libraries(fuzz_can PRIVATE pcc_can pcc_rt)
   target_link_libraries(fuzz_task_yaml PRIVATE pcc_model)
   target_link_libraries(fuzz_rt_config PRIVATE pcc_rt)
+  target_link_libraries(fuzz_auth PRIVATE pcc_auth pcc_rt_freestanding)
   list(TRANSFORM PCC_FUZZ_TARGETS PREPEND fuzz_ OUTPUT_VARIABLE fuzz_bins)
   add_custom_target(fuzz_targets DEPENDS ${fuzz_bins})
 else()

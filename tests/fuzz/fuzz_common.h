@@ -81,6 +81,8 @@ inline std::vector<uint8_t> EncodeKnot(int64_t index, double s, std::vector<doub
   k.s = s;
   k.n_v = static_cast<int16_t>(v.size());
   k.v = v.data();
+  uint8_t no_next = 0;  // n_next = 0: the encoder copies nothing, but not from NULL
+  k.next = &no_next;
   std::vector<uint8_t> b = Encode(k, pcc_plan_knot_t_encoded_size, pcc_plan_knot_t_encode);
   SetKnotCrc(&b);
   return b;

@@ -7,7 +7,7 @@
 #               crank task, whose arm is another
 #   task_yaml   the shipped task files and the bad-input examples
 #   rt_config   the shipped arm files and the bad-input arm files
-#   plan_store, runtime, can: the inputs of these targets are read as a sequence of choices
+#   plan_store, runtime, can, auth: the inputs of these targets are read as a sequence of choices
 #               (FuzzedDataProvider); their seeds are the merged corpus of a short fixed-seed
 #               run from nothing (SEED_RUNS runs), its SEED_KEEP largest files.
 # It also rewrites the plan-file regressions from the linear seed (regressions/plan_file/): its
@@ -47,7 +47,7 @@ for f in "$src"/tests/bad_input/*.yaml; do cp "$f" "$out/task_yaml/bad_$(basenam
 cp "$src"/arms/*.yaml "$out/rt_config/"
 for f in "$src"/tests/bad_input/arm/*.yaml; do cp "$f" "$out/rt_config/bad_$(basename "$f")"; done
 
-for t in plan_store runtime can; do
+for t in plan_store runtime can auth; do
   rm -rf "$out/$t" "$tmp/$t"
   mkdir -p "$out/$t" "$tmp/$t"
   "$fuzz/bin/fuzz_$t" -seed=1 -runs=${SEED_RUNS:-5000} -max_len=4096 "$tmp/$t" >/dev/null 2>&1

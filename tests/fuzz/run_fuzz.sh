@@ -64,7 +64,7 @@ check() {
   # about 10 s each on one core of the 2-core reference machine (docs/fuzzing.md)
   case $t in
     plan_file) runs=15000 ;; plan_store) runs=150000 ;; runtime) runs=150000 ;;
-    can) runs=400000 ;; task_yaml) runs=40000 ;; rt_config) runs=60000 ;; *) runs=1000000 ;;
+    can) runs=400000 ;; task_yaml) runs=40000 ;; rt_config) runs=60000 ;; auth) runs=150000 ;; *) runs=1000000 ;;
   esac
   runs=${FUZZ_RUNS:-$runs}
   echo "fuzz.$t: $runs runs, -seed=1, from $(ls "$src/tests/fuzz/corpus/$t" | wc -l) seeds"

@@ -14,7 +14,7 @@ extern "C" {
 #include "pcc_can_rx.h"
 }
 
-inline pcc_can_cfg_t Cfg(pcc_can_mode_t mode, int n_p) { return pcc_can_cfg_t{mode, n_p}; }
+inline pcc_can_cfg_t Cfg(pcc_can_mode_t mode, int n_p, int auth = 0) { return pcc_can_cfg_t{mode, n_p, auth}; }
 
 inline double Lsb(pcc_can_mode_t mode, int vsa) {
   return pcc_can_field_lsb(pcc_can_field(mode, vsa));

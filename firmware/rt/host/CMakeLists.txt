@@ -5,8 +5,8 @@
 add_library(pcc_rt STATIC pcc_transport_lcm.c pcc_can_socket.c pcc_transport_can.c pcc_plan_file.c
   pcc_plan_stream_lcm.c pcc_rt_arm_file.cc)
 target_include_directories(pcc_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pcc_rt PUBLIC pcc_rt_freestanding pcc_can pcc_lcm_types PkgConfig::LCM
-  PRIVATE pcc_model)
+target_link_libraries(pcc_rt PUBLIC pcc_rt_freestanding pcc_can pcc_lcm_types pcc_auth PkgConfig::LCM
+  PRIVATE pcc_model PkgConfig::SODIUM)
 target_compile_options(pcc_rt PRIVATE ${PCC_WARNINGS}
   $<$<COMPILE_LANGUAGE:C>:-Wshadow -Wconversion -Wno-sign-conversion>)
 

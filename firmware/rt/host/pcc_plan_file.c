@@ -4,7 +4,9 @@
 #include <stdio.h>
 #include <string.h>
 
-int pcc_plan_file_load(pcc_plan_store_t *st, const char *path) {
+#include "pcc_channels.h"
+
+static int load(pcc_plan_store_t *st, const char *path, pcc_plan_verify_t *verify) {
   if (st == 0 || path == 0) return PCC_RT_ERR_ARG;
   FILE *probe = fopen(path, "rb");
   if (probe == 0) {
@@ -24,7 +26,13 @@ int pcc_plan_file_load(pcc_plan_store_t *st, const char *path) {
     const char *ch = ev->channel ? ev->channel : "";
     char shown[41];
     pcc_rt_printable(shown, (int)sizeof shown, ch, 40);
-    if (events == 0) {
+    const int checked = verify != 0 ? pcc_plan_verify_frame(verify, ch, ev->data, ev->datalen) : PCC_VERIFY_PASS;
+    if (checked == PCC_VERIFY_ERR) {
+      snprintf(st->why, sizeof st->why, "%s", verify->why);
+      err = PCC_RT_ERR_AUTH;
+    } else if (events == 1 && strcmp(ch, PCC_CH_PLAN_SIGNATURE) == 0) {
+      /* checked above when a key is trusted, else not a reason to refuse */
+    } else if (events == 0) {
       if (strcmp(ch, "PCC_PLAN_HEADER") == 0) {
         err = pcc_plan_store_header(st, ev->data, ev->datalen);
       } else {
@@ -47,4 +55,11 @@ int pcc_plan_file_load(pcc_plan_store_t *st, const char *path) {
     return PCC_RT_ERR_TRUNCATED;
   }
   return err == PCC_RT_OK ? pcc_plan_store_finish(st) : err;
+}
+
+int pcc_plan_file_load(pcc_plan_store_t *st, const char *path) { return load(st, path, 0); }
+
+int pcc_plan_file_load_verified(pcc_plan_store_t *st, const char *path, pcc_plan_verify_t *verify) {
+  if (verify == 0) return PCC_RT_ERR_ARG;
+  return load(st, path, verify);
 }

@@ -20,7 +20,19 @@ enum {
 static const char kLcmDefaultUrl[] = "udpm://239.255.76.67:7667?ttl=0";
 
 static void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
-  pcc_plan_stream_frame((pcc_plan_stream_t *)user, channel, rbuf->data, (int)rbuf->data_size);
+  pcc_plan_stream_lcm_t *sl = (pcc_plan_stream_lcm_t *)user;
+  if (sl->ps->state == PCC_STREAM_COMPLETE || sl->ps->state == PCC_STREAM_FAILED) return;
+  if (sl->verify != 0) {
+    const int r = pcc_plan_verify_frame(sl->verify, channel, rbuf->data, (int)rbuf->data_size);
+    if (r == PCC_VERIFY_ERR) {
+      const char *why = sl->verify->why;
+      if (strncmp(why, "plan: ", 6) == 0) why += 6;
+      (void)pcc_plan_stream_refuse(sl->ps, PCC_RT_ERR_AUTH, why);
+      return;
+    }
+    if (r == PCC_VERIFY_TAKEN) return;
+  }
+  pcc_plan_stream_frame(sl->ps, channel, rbuf->data, (int)rbuf->data_size);
 }
 
 static int64_t now_ms(void) {
@@ -40,10 +52,12 @@ static void stream_url(const char *url, char *out, size_t cap) {
   snprintf(out, cap, "%s%crecv_buf_size=%d", url, strchr(url, '?') ? '&' : '?', STREAM_RCVBUF);
 }
 
-int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, const char *url) {
+int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, pcc_plan_verify_t *verify,
+                             const char *url) {
   if (sl == 0 || ps == 0 || ps->store == 0) return PCC_RT_ERR_ARG;
   memset(sl, 0, sizeof *sl);
   sl->ps = ps;
+  sl->verify = verify;
   char full[512];
   stream_url(url, full, sizeof full);
   lcm_t *lcm = lcm_create(full);
@@ -51,9 +65,10 @@ int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, c
     snprintf(sl->why, sizeof sl->why, "plan stream: cannot open LCM '%.100s'", full);
     return PCC_RT_ERR_IO;
   }
-  lcm_subscription_t *h = lcm_subscribe(lcm, PCC_CH_PLAN_HEADER, on_frame, ps);
-  lcm_subscription_t *k = lcm_subscribe(lcm, PCC_CH_PLAN_KNOT, on_frame, ps);
-  if (h == 0 || k == 0) {
+  lcm_subscription_t *h = lcm_subscribe(lcm, PCC_CH_PLAN_HEADER, on_frame, sl);
+  lcm_subscription_t *g = lcm_subscribe(lcm, PCC_CH_PLAN_SIGNATURE, on_frame, sl);
+  lcm_subscription_t *k = lcm_subscribe(lcm, PCC_CH_PLAN_KNOT, on_frame, sl);
+  if (h == 0 || g == 0 || k == 0) {
     lcm_destroy(lcm);
     snprintf(sl->why, sizeof sl->why, "plan stream: cannot subscribe on LCM '%.100s'", full);
     return PCC_RT_ERR_IO;

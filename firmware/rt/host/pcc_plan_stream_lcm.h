@@ -6,6 +6,7 @@
 
 #include <stdint.h>
 
+#include "pcc_plan_sign.h"
 #include "pcc_plan_stream.h"
 
 #ifdef __cplusplus
@@ -15,12 +16,16 @@ extern "C" {
 typedef struct {
   void *lcm;              /* lcm_t */
   pcc_plan_stream_t *ps;
+  pcc_plan_verify_t *verify; /* NULL, or every frame is checked against the trusted keys first */
   char why[PCC_PLAN_WHY_LEN + 16];
 } pcc_plan_stream_lcm_t;
 
-/* Subscribes PCC_PLAN_HEADER and PCC_PLAN_KNOT for ps. PCC_RT_ERR_IO (line in sl->why) when
- * LCM cannot be opened. */
-int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, const char *url);
+/* Subscribes PCC_PLAN_HEADER, PCC_PLAN_SIGNATURE and PCC_PLAN_KNOT for ps. verify: NULL, or a
+ * verifier with the trusted keys (pcc_plan_sign.h), which checks each frame before ps takes it:
+ * a refusal ends the stream with PCC_RT_ERR_AUTH. PCC_RT_ERR_IO (line in sl->why) when LCM
+ * cannot be opened. */
+int pcc_plan_stream_lcm_open(pcc_plan_stream_lcm_t *sl, pcc_plan_stream_t *ps, pcc_plan_verify_t *verify,
+                             const char *url);
 
 /* Handles frames until ready(user) says go, the stream is complete or refused, or nothing new
  * arrived for timeout_ms (the header within timeout_ms of the call, then each knot within

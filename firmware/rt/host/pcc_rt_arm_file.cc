@@ -1,6 +1,7 @@
 // The arm file into the runtime's plain configuration; every C++ exception stops here.
 #include "pcc_rt_arm_file.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -64,6 +65,24 @@ void FillTick(const pcc::RuntimeSpec& rt, pcc_rt_config_t* cfg) {
   }
 }
 
+// runtime.input_limits over the runtime's defaults.
+void FillLimits(const pcc::InputLimitsSpec& s, pcc_rt_config_t* cfg) {
+  double rate = 0.0;
+  for (int i = 0; i < 2 * cfg->arm.n_joints; ++i) rate = std::max(rate, cfg->tick.phi_rate[i]);
+  pcc_input_limits_t& l = cfg->limits;
+  pcc_input_limits_default(&l, rate);
+  l.offset_position = s.offset_position.value_or(l.offset_position);
+  l.offset_position_step = s.offset_position_step.value_or(l.offset_position_step);
+  l.offset_compliance = s.offset_compliance.value_or(l.offset_compliance);
+  l.offset_compliance_step = s.offset_compliance_step.value_or(l.offset_compliance_step);
+  l.state_margin_angle = s.state_margin_angle.value_or(l.state_margin_angle);
+  l.state_margin_compliance = s.state_margin_compliance.value_or(l.state_margin_compliance);
+  l.state_angle_rate = s.state_angle_rate.value_or(l.state_angle_rate);
+  l.state_actuator_rate = s.state_actuator_rate.value_or(l.state_actuator_rate);
+  l.refusals_hold = s.refusals_hold.value_or(l.refusals_hold);
+  l.refusals_window = s.refusals_window.value_or(l.refusals_window);
+}
+
 void Fill(const pcc::ArmFile& f, pcc_rt_config_t* cfg) {
   CheckName(f.arm.name);
   std::memset(cfg, 0, sizeof *cfg);
@@ -75,6 +94,7 @@ void Fill(const pcc::ArmFile& f, pcc_rt_config_t* cfg) {
     throw pcc::InputError(std::string("arm: ") + pcc::CoreErrorName(err));
   }
   FillTick(f.runtime, cfg);
+  FillLimits(f.runtime.input_limits, cfg);
 }
 
 // Runs read(); a refusal becomes one line in why, prefixed with origin unless it has it.

@@ -79,6 +79,17 @@ int main(int argc, char **argv) {
   put_doubles(f, "tick.inertia.inertia", t->inertia.inertia, n_p);
   put_double(f, "tick.joint_damping", t->joint_damping);
   put_double(f, "tick.actuator_lag_s", t->actuator_lag_s);
+  const pcc_input_limits_t *l = &cfg.limits;
+  put_double(f, "limits.offset_position", l->offset_position);
+  put_double(f, "limits.offset_position_step", l->offset_position_step);
+  put_double(f, "limits.offset_compliance", l->offset_compliance);
+  put_double(f, "limits.offset_compliance_step", l->offset_compliance_step);
+  put_double(f, "limits.state_margin_angle", l->state_margin_angle);
+  put_double(f, "limits.state_margin_compliance", l->state_margin_compliance);
+  put_double(f, "limits.state_angle_rate", l->state_angle_rate);
+  put_double(f, "limits.state_actuator_rate", l->state_actuator_rate);
+  fprintf(f, "  c->limits.refusals_hold = %d;\n  c->limits.refusals_window = %d;\n", (int)l->refusals_hold,
+          (int)l->refusals_window);
   fprintf(f, "}\n");
   if (fclose(f) != 0) {
     fprintf(stderr, "pcc-rt-config-c: cannot write %s\n", argv[2]);

@@ -13,6 +13,8 @@
 #include <time.h>
 
 #include "pcc_actuator.h"
+#include "pcc_key_file.h"
+#include "pcc_msg_auth.h"
 #include "pcc_plan_file.h"
 #include "pcc_plan_stream_lcm.h"
 #include "pcc_rt_arm_file.h"
@@ -26,8 +28,9 @@ static const char kUsage[] =
     "Plays a plan from pcc-plan at a fixed step: SNS correction on the model core, command limits,\n"
     "supervisor (INIT, RUN, HOLD, FAULT), commands and status over LCM or CAN.\n"
     "  --plan FILE        plan LCM log (pcc-plan ... --out FILE)\n"
-    "  --plan-stream      receive the plan over LCM instead (PCC_PLAN_HEADER, PCC_PLAN_KNOT, e.g.\n"
-    "                     lcm-logplayer PLAN.lcm) and play it while it arrives, through a ring of\n"
+    "  --plan-stream      receive the plan over LCM instead (PCC_PLAN_HEADER, a signed plan's\n"
+    "                     PCC_PLAN_SIGNATURE, PCC_PLAN_KNOT, e.g. lcm-logplayer PLAN.lcm) and\n"
+    "                     play it while it arrives, through a ring of\n"
     "                     --ring-kib KiB; HOLD (reason plan dry) when the ring runs dry\n"
     "  --stream-lead S    with --plan-stream: start, and resume after running dry, once the knots\n"
     "                     reach S s of plan time ahead (or the whole plan arrived); default 1\n"
@@ -59,14 +62,22 @@ static const char kUsage[] =
     "  --rt-priority N    run the tick loop at SCHED_FIFO priority N (1..99); default: as started\n"
     "  --cpu N            pin the process to CPU N\n"
     "  --late-us N        a wake-up later than N us counts as late (end line late_wakeups), default 100\n"
+    "  --auth-key FILE    authenticate every LCM message (HMAC-SHA256, pcc-keygen hmac; mode 0600):\n"
+    "                     sent ones sealed, received ones refused and counted unless their tag,\n"
+    "                     sender sequence and time verify (docs/security.md); same key as pcc-sim\n"
+    "  --auth-window S    with --auth-key: a message older or newer than S s is stale; default 2\n"
+    "  --trust-key FILE   play only plans signed by this Ed25519 public key (pcc-keygen sign,\n"
+    "                     pcc-plan --sign); repeat for up to 8 keys; a file or stream that is not\n"
+    "                     signed by one of them is refused (exit 2)\n"
     "  --commands FILE    write every tick's state and actuator command (hexadecimal floats, one\n"
     "                     line a tick) to FILE: for comparing runs, not for real-time use\n"
     "  --check            validate plan and arm, then exit\n"
     "  --plan-samples F   write the plan as the runtime plays it, one CSV line a tick (tick, tau, s, t,\n"
     "                     q, q_dot, q_ddot, x, x_dot and phi = h(q)), then exit; with --turns\n"
     "  --help             this text\n"
-    "Channels: in PCC_JOINT_STATE, PCC_TASK_OFFSET (and PCC_PLAN_HEADER, PCC_PLAN_KNOT with\n"
-    "--plan-stream); out PCC_ACTUATOR_CMD, PCC_RT_STATUS.\n"
+    "Channels: in PCC_JOINT_STATE, PCC_TASK_OFFSET (and PCC_PLAN_HEADER, PCC_PLAN_SIGNATURE,\n"
+    "PCC_PLAN_KNOT with --plan-stream); out PCC_ACTUATOR_CMD, PCC_RT_STATUS.\n"
+    "With --auth-key an end line counts what authentication took and refused, by reason.\n"
     "With --can a second end line counts the bus: frames, drops, errors and every receiver fault.\n"
     "Exit status: 0 done, 1 ended in FAULT or a transport error (or no CAN interface), 2 bad input\n"
     "(one line on stderr).\n";
@@ -81,7 +92,10 @@ _Static_assert(PCC_SUP_INIT == PCC_RT_STATUS_T_STATE_INIT && PCC_SUP_RUN == PCC_
 
 /* The command line. */
 typedef struct {
-  const char *plan_path, *arm_path, *url, *can_iface, *commands_path, *samples_path;
+  const char *plan_path, *arm_path, *url, *can_iface, *commands_path, *samples_path, *auth_key_path;
+  const char *trust_paths[PCC_PLAN_MAX_TRUSTED];
+  int n_trust;
+  double auth_window;
   double rate, plan_timeout, time_scale, stream_lead;
   long ticks, stale, ring_kib, rt_priority, cpu, late_limit_us;
   int64_t turns; /* 0: the plan's own */
@@ -113,6 +127,8 @@ static pcc_runtime_t g_rt;
 static pcc_transport_lcm_t g_lcm;
 static pcc_transport_loop_t g_loop;
 static pcc_transport_can_t g_can;
+static pcc_msg_auth_t g_auth;
+static pcc_plan_verify_t g_verify;
 static int64_t g_hist[HIST_US + 1];
 static volatile sig_atomic_t g_stop; /* signals received */
 
@@ -198,7 +214,8 @@ static int takes_value(const char *a) {
   static const char *const names[] = {"--plan", "--arm", "--rate", "--ticks", "--lcm-url", "--stale-ticks",
                                       "--plan-timeout", "--feedforward", "--task-offset", "--can",
                                       "--time-scale", "--commands", "--turns", "--stream-lead", "--ring-kib", "--plan-samples",
-                                      "--rt-priority", "--cpu", "--late-us"};
+                                      "--rt-priority", "--cpu", "--late-us", "--auth-key", "--auth-window",
+                                      "--trust-key"};
   for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
     if (strcmp(a, names[i]) == 0) return 1;
   }
@@ -280,6 +297,13 @@ static int parse_value(options_t *o, const char *a, const char *v) {
     o->ff_given = 1;
   } else if (strcmp(a, "--task-offset") == 0) {
     return parse_offset(o, v);
+  } else if (strcmp(a, "--auth-key") == 0) {
+    o->auth_key_path = v;
+  } else if (strcmp(a, "--auth-window") == 0) {
+    if (!parse_double(v, 0.001, 3600.0, &o->auth_window)) return usage_error("--auth-window: seconds in [0.001, 3600], got", v);
+  } else if (strcmp(a, "--trust-key") == 0) {
+    if (o->n_trust == PCC_PLAN_MAX_TRUSTED) return usage_error("--trust-key: at most 8 keys", 0);
+    o->trust_paths[o->n_trust++] = v;
   } else {
     return parse_number(o, a, v);
   }
@@ -300,6 +324,10 @@ static int check_options(const options_t *o) {
   }
   if (o->arm_path == 0) return usage_error("--arm FILE is required (see --help)", 0);
   if (o->can_fd && !o->can_iface) return usage_error("--can-fd: only with --can IFACE", 0);
+  if (o->auth_key_path && o->loopback) return usage_error("--auth-key: not with --loopback (no messages to authenticate)", 0);
+  if (o->auth_key_path && o->can_iface && !o->can_fd) {
+    return usage_error("--auth-key: classic CAN frames have no room for a MAC; use --can-fd (docs/can.md)", 0);
+  }
   if (o->can_iface && (o->plan_stream || o->loopback || o->url)) {
     return usage_error("--can: not with --plan-stream, --loopback or --lcm-url (the plant is on CAN)", 0);
   }
@@ -316,6 +344,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
   o->cpu = -1;
   o->late_limit_us = 100;
   o->time_scale = 1.0;
+  o->auth_window = PCC_AUTH_WINDOW_US_DEFAULT * 1e-6;
   o->ticks = -1;
   o->stale = 20;
   o->ff = PCC_TICK_FF_STATIC;
@@ -353,6 +382,38 @@ static int configure(const options_t *o) {
     fprintf(stderr, "pcc-rt: --task-offset: expected %d entries (the arm's position coordinates), got %d\n",
             g_cfg.tick.m_p, o->n_offset);
     return 2;
+  }
+  return RUN;
+}
+
+/* --auth-key and --trust-key into g_auth and g_verify; RUN, or 2 with one line. */
+static int load_keys(const options_t *o) {
+  char why[PCC_KEY_WHY_LEN];
+  if (o->auth_key_path) {
+    uint8_t key[PCC_KEY_LEN];
+    if (pcc_key_file_read(o->auth_key_path, PCC_KEY_HMAC, key, why, (int)sizeof why) != PCC_KEY_OK) {
+      fprintf(stderr, "pcc-rt: --auth-key: %s\n", why);
+      return 2;
+    }
+    const int err = pcc_msg_auth_init(&g_auth, key, 0, (int64_t)llround(o->auth_window * 1e6));
+    memset(key, 0, sizeof key);
+    if (err != PCC_AUTH_OK) {
+      fprintf(stderr, "pcc-rt: --auth-key: cannot start the MAC (libsodium)\n");
+      return 1;
+    }
+  }
+  if (o->n_trust > 0) {
+    uint8_t keys[PCC_PLAN_MAX_TRUSTED][PCC_KEY_LEN];
+    for (int i = 0; i < o->n_trust; ++i) {
+      if (pcc_key_file_read(o->trust_paths[i], PCC_KEY_SIGN_PUBLIC, keys[i], why, (int)sizeof why) != PCC_KEY_OK) {
+        fprintf(stderr, "pcc-rt: --trust-key: %s\n", why);
+        return 2;
+      }
+    }
+    if (pcc_plan_verify_init(&g_verify, (const uint8_t(*)[PCC_KEY_LEN])keys, o->n_trust) != 0) {
+      fprintf(stderr, "pcc-rt: --trust-key: cannot start the verifier (libsodium)\n");
+      return 1;
+    }
   }
   return RUN;
 }
@@ -400,7 +461,7 @@ static int load_plan(const options_t *o, int64_t dt_us, const char *plan_name) {
   if (o->plan_stream) {
     g_opts = o;
     (void)pcc_plan_stream_init(&g_stream, &g_plan); /* both are static: never refused */
-    if (pcc_plan_stream_lcm_open(&g_stream_lcm, &g_stream, o->url) != PCC_RT_OK) {
+    if (pcc_plan_stream_lcm_open(&g_stream_lcm, &g_stream, o->n_trust > 0 ? &g_verify : 0, o->url) != PCC_RT_OK) {
       fprintf(stderr, "pcc-rt: %s\n", g_stream_lcm.why);
       return 1;
     }
@@ -409,7 +470,8 @@ static int load_plan(const options_t *o, int64_t dt_us, const char *plan_name) {
       fprintf(stderr, "pcc-rt: %s\n", err == PCC_RT_ERR_IO ? g_stream_lcm.why : g_stream.why);
       return err == PCC_RT_ERR_IO ? 1 : 2;
     }
-  } else if (pcc_plan_file_load(&g_plan, o->plan_path) != PCC_RT_OK) {
+  } else if ((o->n_trust > 0 ? pcc_plan_file_load_verified(&g_plan, o->plan_path, &g_verify)
+                              : pcc_plan_file_load(&g_plan, o->plan_path)) != PCC_RT_OK) {
     fprintf(stderr, "pcc-rt: %s: %s\n", o->plan_path, g_plan.why);
     return 2;
   }
@@ -475,6 +537,7 @@ static const pcc_transport_ops_t *transport(const options_t *o, void **ctx) {
     *ctx = &g_can;
     return &pcc_transport_can_ops;
   }
+  if (o->auth_key_path) g_lcm.auth = &g_auth;
   *ctx = &g_lcm;
   return &pcc_transport_lcm_ops;
 }
@@ -491,14 +554,31 @@ static int init_runtime(const options_t *o, int64_t dt_us, const char *plan_name
     fprintf(stderr, "pcc-rt: %s: the arm's %d joints do not fit the CAN protocol\n", o->arm_path, g_cfg.arm.n_joints);
     return 2;
   }
+  if (o->can_iface && o->auth_key_path && pcc_transport_can_set_key(&g_can, g_auth.key) != PCC_RT_OK) {
+    fprintf(stderr, "pcc-rt: --auth-key: %s\n", g_can.key_error ? g_can.key_error : "refused by the CAN transport");
+    return 2;
+  }
   const int err = pcc_runtime_init(&g_rt, &g_player, &g_cfg.tick, &sup, *ops, *ctx);
   if (err != PCC_RT_OK) {
     fprintf(stderr, "pcc-rt: %s: the plan's first configuration is not admissible for the arm (%s)\n", plan_name,
             pcc_rt_strerror(err));
     return 2;
   }
+  if (pcc_runtime_set_limits(&g_rt, &g_cfg.limits) != PCC_RT_OK) {
+    fprintf(stderr, "pcc-rt: %s: runtime.input_limits: every bound must be > 0\n", o->arm_path);
+    return 2;
+  }
+  if (o->auth_key_path) g_rt.auth_refused = o->can_iface ? &g_can.stats.auth_refused : &g_lcm.auth_refused;
   if (o->n_offset) {
-    /* as if a pcc.task_offset_t had arrived before the first tick; a later one replaces it */
+    /* as if a pcc.task_offset_t had arrived before the first tick (within the same bound); a
+     * later one replaces it */
+    double norm = 0.0;
+    for (int i = 0; i < o->n_offset; ++i) norm += o->offset[i] * o->offset[i];
+    if (!(sqrt(norm) <= g_cfg.limits.offset_position)) {
+      fprintf(stderr, "pcc-rt: --task-offset: |offset| %.6g exceeds runtime.input_limits.offset_position %.6g\n",
+              sqrt(norm), g_cfg.limits.offset_position);
+      return 2;
+    }
     g_rt.have_offset = 1;
     for (int i = 0; i < o->n_offset; ++i) g_rt.offset[i] = o->offset[i];
   }
@@ -645,7 +725,8 @@ static void report_can(const char *iface) {
          "tx_err %lld rx_err %lld encode_err %lld err_frames %lld bus_off %lld err_passive %lld "
          "restarted %lld other_frames %lld hold_polls %lld accepted %lld ignored %lld unknown_id %lld "
          "bad_dlc %lld bad_crc %lld repeated %lld reordered %lld lost %lld mixed %lld incomplete %lld "
-         "resync %lld hb_timeout %lld peer_fault %lld emcy %lld hold %lld\n",
+         "resync %lld hb_timeout %lld peer_fault %lld emcy %lld hold %lld auth_refused %lld auth_mac %lld "
+         "auth_fresh %lld\n",
          iface, (long long)c->frames_tx, (long long)c->frames_rx, (long long)c->heartbeats_tx,
          (long long)c->states, (long long)c->tx_drop, (long long)c->tx_err, (long long)c->rx_err,
          (long long)c->encode_err, (long long)c->err_frames, (long long)c->bus_off,
@@ -654,7 +735,7 @@ static void report_can(const char *iface) {
          (long long)r->unknown_id, (long long)r->bad_dlc, (long long)r->bad_crc, (long long)r->repeated,
          (long long)r->reordered, (long long)r->lost, (long long)r->mixed, (long long)r->incomplete,
          (long long)r->resync, (long long)r->hb_timeout, (long long)r->peer_fault, (long long)r->emcy,
-         (long long)r->hold);
+         (long long)r->hold, (long long)c->auth_refused, (long long)r->auth_mac, (long long)r->auth_fresh);
 }
 
 /* The end line: ticks, state, plan index, task error, compute time, lateness, counters. */
@@ -662,19 +743,33 @@ static void report(const loop_stats_t *s) {
   const int64_t n = s->ticks;
   printf("pcc-rt: ticks %lld state %s plan_index %lld plan_s %.6f task_error %.3g task_error_max %.3g compute_us mean "
          "%.1f p99 %lld max %d late_us max %lld late_wakeups %lld deadline_misses %lld page_faults minor %lld major %lld "
-         "clamped_ticks %lld bad_frames %lld dry_ticks %lld core_err %d\n",
+         "clamped_ticks %lld bad_frames %lld dry_ticks %lld offsets_refused %lld states_refused %lld "
+         "auth_refused %lld core_err %d\n",
          (long long)n, state_name(s->state), (long long)g_rt.plan_index, g_rt.cur.s, g_rt.tick.task_error,
          s->task_error_max,
          n ? (double)s->compute_sum_ns / (double)n / 1000.0 : 0.0, (long long)percentile_us(0.99, n),
          g_rt.compute_max_us, (long long)(s->late_max_ns / 1000), (long long)s->late_wakeups,
          (long long)g_rt.deadline_misses, (long long)s->minor_faults, (long long)s->major_faults,
-         (long long)s->clamped_ticks, (long long)g_rt.bad_frames, (long long)g_rt.dry_ticks, g_rt.tick.core_err);
+         (long long)s->clamped_ticks, (long long)g_rt.bad_frames, (long long)g_rt.dry_ticks,
+         (long long)g_rt.offsets_refused, (long long)g_rt.states_refused,
+         (long long)(g_rt.auth_refused ? *g_rt.auth_refused : 0), g_rt.tick.core_err);
+}
+
+/* With --auth-key on LCM: what authentication took and refused, by reason. */
+static void report_auth(void) {
+  const int64_t *r = g_auth.refused;
+  printf("pcc-rt: auth sealed %lld taken %lld refused %lld forged %lld replayed %lld stale %lld truncated %lld "
+         "unauthenticated %lld senders %lld\n",
+         (long long)g_auth.sealed, (long long)g_auth.taken, (long long)pcc_msg_auth_refused(&g_auth),
+         (long long)r[-PCC_AUTH_ERR_TAG], (long long)r[-PCC_AUTH_ERR_REPLAY], (long long)r[-PCC_AUTH_ERR_STALE],
+         (long long)r[-PCC_AUTH_ERR_SHORT], (long long)r[-PCC_AUTH_ERR_MISSING], (long long)r[-PCC_AUTH_ERR_SENDERS]);
 }
 
 int main(int argc, char **argv) {
   options_t o;
   int rc = parse_args(argc, argv, &o);
   if (rc == RUN) rc = configure(&o);
+  if (rc == RUN) rc = load_keys(&o);
   const int64_t dt_us = (int64_t)llround(1e6 / o.rate);
   const char *plan_name = o.plan_stream ? "streamed plan" : o.plan_path;
   if (rc == RUN) rc = load_plan(&o, dt_us, plan_name);
@@ -691,9 +786,15 @@ int main(int argc, char **argv) {
       snprintf(passes, sizeof passes, "%lld passes", (long long)g_player.law.turns);
       snprintf(ticks, sizeof ticks, "%lld ticks", (long long)(g_player.last + 1));
     }
-    printf("pcc-rt: %s%s ok: %lld knots, %s%s of %.6g s, ramps %.6g s, %s at %lld us, arm '%s'\n",
+    char signer[48];
+    signer[0] = '\0';
+    if (o.n_trust > 0) {
+      int k = snprintf(signer, sizeof signer, ", signed by ");
+      for (int i = 0; i < 8; ++i) k += snprintf(signer + k, sizeof signer - (size_t)k, "%02x", g_verify.signer[i]);
+    }
+    printf("pcc-rt: %s%s ok: %lld knots, %s%s of %.6g s, ramps %.6g s, %s at %lld us, arm '%s'%s\n",
            o.plan_stream ? "" : "plan ", plan_name, (long long)g_plan.knot_count, g_plan.periodic ? "periodic, " : "",
-           passes, g_plan.pass_s, g_plan.ramp_s, ticks, (long long)dt_us, g_cfg.name);
+           passes, g_plan.pass_s, g_plan.ramp_s, ticks, (long long)dt_us, g_cfg.name, signer);
     return 0;
   }
   if (rc == RUN && o.commands_path != 0) {
@@ -715,6 +816,7 @@ int main(int argc, char **argv) {
   }
   report(&s);
   if (o.can_iface) report_can(o.can_iface);
+  if (o.auth_key_path && !o.can_iface) report_auth();
   if (s.stream_failed) return 2;
   return s.state == PCC_SUP_FAULT || s.state < 0 ? 1 : 0;
 }

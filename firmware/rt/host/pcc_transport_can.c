@@ -1,7 +1,9 @@
 #include "pcc_transport_can.h"
 
 #include <errno.h>
+#include <sodium.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "pcc_actuator_cmd_t.h"
@@ -11,6 +13,44 @@
 static int open_socketcan(void *user, const char *iface, pcc_can_mode_t mode, pcc_can_role_t role) {
   (void)user;
   return pcc_can_socket_open(iface, mode, role);
+}
+
+static uint64_t realtime_us(void *user) {
+  (void)user;
+  struct timespec ts;
+  if (clock_gettime(CLOCK_REALTIME, &ts) != 0 || ts.tv_sec < 0) return 0;
+  return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
+/* pcc_can_mac_fn with the transport's key. */
+static void hmac(void *user, const uint8_t *msg, int len, uint8_t *out) {
+  (void)crypto_auth_hmacsha256(out, msg, (unsigned long long)len, (const uint8_t *)user);
+}
+
+uint64_t pcc_transport_can_fv_skew_us(void) { return pcc_can_secoc_window_default() / 2u; }
+
+int pcc_transport_can_set_key(pcc_transport_can_t *t, const uint8_t key[PCC_CAN_SECOC_KEY_LEN]) {
+  if (t == 0) return PCC_RT_ERR_ARG;
+  t->key_error = 0;
+  if (key == 0) {
+    t->key_error = "no key";
+  } else if (t->fd >= 0) {
+    t->key_error = "the link is open already: set the key before open";
+  } else if (t->rx_cfg.can.mode != PCC_CAN_FD) {
+    t->key_error = "classic CAN frames (8 bytes) have no room for a MAC: authentication needs CAN FD";
+  } else if (t->rx_cfg.can.n_p > PCC_CAN_SECOC_MAX_JOINTS) {
+    t->key_error = "more than 6 joints leave no room for freshness and MAC in a 64-byte FD frame";
+  }
+  if (t->key_error != 0) return PCC_RT_ERR_ARG;
+  if (sodium_init() < 0) {
+    t->key_error = "libsodium did not initialise";
+    return PCC_RT_ERR_IO;
+  }
+  memcpy(t->key, key, sizeof t->key);
+  t->rx_cfg.can.auth = 1;
+  t->rx_cfg.secoc.mac = hmac;
+  t->rx_cfg.secoc.user = t->key;
+  return PCC_RT_OK;
 }
 
 int pcc_transport_can_init(pcc_transport_can_t *t, const pcc_arm_t *arm, pcc_can_mode_t mode,
@@ -25,6 +65,7 @@ int pcc_transport_can_init(pcc_transport_can_t *t, const pcc_arm_t *arm, pcc_can
   for (int j = 0; j < arm->n_joints && j < PCC_MAX_JOINTS; ++j) t->rx_cfg.vsa[j] = arm->vsa[j];
   t->hb_period_us = 100000;
   t->open_fn = open_socketcan;
+  t->fv_clock = realtime_us;
   t->fd = -1;
   return pcc_can_cfg_check(&t->rx_cfg.can) == PCC_CAN_OK ? PCC_RT_OK : PCC_RT_ERR_ARG;
 }
@@ -32,6 +73,14 @@ int pcc_transport_can_init(pcc_transport_can_t *t, const pcc_arm_t *arm, pcc_can
 static int can_open(void *ctx, const char *iface) {
   pcc_transport_can_t *t = (pcc_transport_can_t *)ctx;
   if (t == 0 || iface == 0 || t->open_fn == 0) return PCC_RT_ERR_ARG;
+  if (t->rx_cfg.can.auth) {
+    if (t->fv_clock == 0) return PCC_RT_ERR_ARG;
+    /* Freshness only grows: from the clock, so a restart does not repeat a value. */
+    const uint64_t now = t->fv_clock(t->fv_clock_user);
+    const uint64_t skew = pcc_transport_can_fv_skew_us();
+    t->rx_cfg.fv_start = now > skew ? now - skew : 0u;
+    if (t->fv_next < now) t->fv_next = now;
+  }
   if (pcc_can_rx_init(&t->rx, &t->rx_cfg) != PCC_CAN_OK) return PCC_RT_ERR_ARG;
   const int fd = t->open_fn(t->open_user, iface, t->rx_cfg.can.mode, t->rx_cfg.role);
   if (fd < 0) {
@@ -105,6 +154,7 @@ static int can_poll(void *ctx, pcc_transport_deliver_fn deliver, void *user) {
     }
   }
   (void)pcc_can_rx_process(&t->rx, t->rx_cfg.period_us); /* its arguments are valid here */
+  t->stats.auth_refused = t->rx.stats.auth_mac + t->rx.stats.auth_fresh;
   const int hold = t->rx.stats.hold != t->last_hold || read_failed || t->bus_off || t->passive;
   t->last_hold = t->rx.stats.hold;
   if (hold) {
@@ -143,6 +193,17 @@ static int send_cmd(pcc_transport_can_t *t, const void *buf, int len) {
   if (n < 0) {
     t->stats.encode_err++;
     return n == PCC_CAN_ERR_NONFINITE ? PCC_RT_ERR_NONFINITE : PCC_RT_ERR_ARG;
+  }
+  if (t->rx_cfg.can.auth) {
+    const uint64_t now = t->fv_clock(t->fv_clock_user);
+    const uint64_t fv = now > t->fv_next ? now : t->fv_next;
+    for (int i = 0; i < n; ++i) {
+      if (pcc_can_secoc_protect(&t->rx_cfg.secoc, fv, &t->frames[i]) != PCC_CAN_OK) {
+        t->stats.encode_err++;
+        return PCC_RT_ERR_ARG;
+      }
+    }
+    t->fv_next = fv + 1u;
   }
   return write_frames(t, t->frames, n);
 }

@@ -14,7 +14,10 @@
  * (CAN_ERR_CRTL_ACTIVE) or a restart; a controller that never comes back keeps the runtime in
  * HOLD and, after the supervisor's fault_ticks, FAULT. send() never blocks: a full transmit
  * queue (EAGAIN, ENOBUFS) drops the frame and counts it; any other write error is
- * PCC_RT_ERR_IO. No heap; every buffer is in the context. */
+ * PCC_RT_ERR_IO. No heap; every buffer is in the context.
+ * With a key (pcc_transport_can_set_key, CAN FD only) the SYNC carries freshness and a truncated
+ * HMAC-SHA256 (libsodium) and only states that verify are delivered; forged, replayed and stale
+ * ones are counted (auth_refused) and, like lost frames, do not HOLD by themselves. */
 #ifndef PCC_TRANSPORT_CAN_H
 #define PCC_TRANSPORT_CAN_H
 
@@ -22,6 +25,7 @@
 
 #include "pcc_arm.h"
 #include "pcc_can_rx.h"
+#include "pcc_can_secoc.h"
 #include "pcc_can_socket.h"
 #include "pcc_transport.h"
 
@@ -49,7 +53,11 @@ typedef struct {
   int64_t restarted;              /* error frames reporting a restart or error active */
   int64_t other_frames;           /* extended, remote or short frames */
   int64_t hold_polls;             /* polls that returned a HOLD fault */
+  int64_t auth_refused;           /* frames refused by MAC or freshness (rx.stats.auth_*) */
 } pcc_can_link_stats_t;
+
+/* Freshness source of the authenticated frames, microseconds; default CLOCK_REALTIME. */
+typedef uint64_t (*pcc_can_fv_clock_fn)(void *user);
 
 typedef struct {
   /* set by pcc_transport_can_init, may be changed before open() */
@@ -57,6 +65,12 @@ typedef struct {
   int64_t hb_period_us;          /* default 100000 */
   pcc_can_open_fn open_fn;       /* default: SocketCAN */
   void *open_user;
+  pcc_can_fv_clock_fn fv_clock;  /* default: CLOCK_REALTIME in microseconds */
+  void *fv_clock_user;
+  /* set by pcc_transport_can_set_key */
+  uint8_t key[PCC_CAN_SECOC_KEY_LEN];
+  const char *key_error;         /* why set_key refused, for the command line */
+  uint64_t fv_next;              /* the next freshness value at least */
   /* state */
   int fd;
   int open_errno;                /* errno of a failed open() */
@@ -75,6 +89,18 @@ typedef struct {
 /* Runtime role for an arm at period_us: classic or FD, the arm's n_p and VSA profiles,
  * heartbeat timeout 250 ms, heartbeat period 100 ms, SocketCAN. */
 int pcc_transport_can_init(pcc_transport_can_t *t, const pcc_arm_t *arm, pcc_can_mode_t mode, int64_t period_us);
+
+/* Authenticates the link with the 32-byte shared key (HMAC-SHA256 truncated to 8 bytes,
+ * docs/can.md "Security"): the SYNC sent with freshness max(last + 1, clock) and MAC, the state
+ * accepted only if it verifies. Call after init, before open(). PCC_RT_ERR_ARG with t->key_error
+ * set when the link is classic CAN (8-byte frames have no room for a MAC), the arm has more
+ * than 6 joints (no room in 64 bytes), it is open already, or an argument is NULL;
+ * PCC_RT_ERR_IO if libsodium does not initialise. */
+int pcc_transport_can_set_key(pcc_transport_can_t *t, const uint8_t key[PCC_CAN_SECOC_KEY_LEN]);
+
+/* The receiver's freshness reference at open(): the clock minus this (2^30 us, 17.9 min), so a
+ * peer whose clock is at most that far off is accepted from its first frame. */
+uint64_t pcc_transport_can_fv_skew_us(void);
 
 /* ctx is a pcc_transport_can_t; open()'s url is the interface name (e.g. vcan0). */
 extern const pcc_transport_ops_t pcc_transport_can_ops;

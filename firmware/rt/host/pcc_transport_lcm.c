@@ -4,8 +4,16 @@
 
 static void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
   pcc_transport_lcm_t *t = (pcc_transport_lcm_t *)user;
+  int len = (int)rbuf->data_size;
+  if (t->auth != 0) {
+    len = pcc_msg_auth_open(t->auth, channel, rbuf->data, len, pcc_msg_auth_now_us());
+    if (len < 0) {
+      t->auth_refused++;
+      return;
+    }
+  }
   t->delivered++;
-  if (t->deliver) t->deliver(t->user, channel, rbuf->data, (int)rbuf->data_size);
+  if (t->deliver) t->deliver(t->user, channel, rbuf->data, len);
 }
 
 static int lcm_open(void *ctx, const char *url) {
@@ -40,6 +48,11 @@ static int lcm_poll(void *ctx, pcc_transport_deliver_fn deliver, void *user) {
 static int lcm_send(void *ctx, const char *channel, const void *buf, int len) {
   pcc_transport_lcm_t *t = (pcc_transport_lcm_t *)ctx;
   if (t == 0 || t->lcm == 0 || buf == 0 || len < 0) return PCC_RT_ERR_ARG;
+  if (t->auth != 0) {
+    len = pcc_msg_auth_seal(t->auth, channel, buf, len, pcc_msg_auth_now_us(), t->sealed, (int)sizeof t->sealed);
+    if (len < 0) return PCC_RT_ERR_ARG;
+    buf = t->sealed;
+  }
   return lcm_publish(t->lcm, channel, buf, (unsigned)len) == 0 ? PCC_RT_OK : PCC_RT_ERR_IO;
 }
 

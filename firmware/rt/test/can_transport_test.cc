@@ -4,6 +4,7 @@
 // plant-role receiver and pcc_can_encode_state), a perfect one that reports phi_p as the link
 // angle. Runtime and plant are ticked in lock step, 1 ms each.
 #include <fcntl.h>
+#include <sodium.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <sys/socket.h>
@@ -19,7 +20,9 @@
 
 extern "C" {
 #include "pcc_actuator_cmd_t.h"
+#include "pcc_can_e2e.h"
 #include "pcc_can_socket.h"
+#include "pcc_joint_state_t.h"
 #include "pcc_transport_can.h"
 }
 
@@ -43,20 +46,50 @@ int OpenPair(void* user, const char*, pcc_can_mode_t, pcc_can_role_t) { return *
 
 int OpenFails(void*, const char*, pcc_can_mode_t, pcc_can_role_t) { return -EAFNOSUPPORT; }
 
+// Authenticated FD: HMAC-SHA256 with a fixed key, freshness from a fixed clock.
+void Hmac(void* user, const uint8_t* msg, int len, uint8_t* out) {
+  crypto_auth_hmacsha256(out, msg, static_cast<unsigned long long>(len), static_cast<const uint8_t*>(user));
+}
+
+constexpr uint64_t kClockUs = 1700000000000000ull;  // 2023-11-14 in microseconds
+
+// A clock that advances 1 ms per reading.
+uint64_t StepClock(void* user) { return *static_cast<uint64_t*>(user) += 1000; }
+
+struct Keys {
+  uint8_t good[PCC_CAN_SECOC_KEY_LEN], other[PCC_CAN_SECOC_KEY_LEN];
+  Keys() {
+    for (int i = 0; i < PCC_CAN_SECOC_KEY_LEN; ++i) {
+      good[i] = static_cast<uint8_t>(0x11 * i + 3);
+      other[i] = static_cast<uint8_t>(0x11 * i + 4);
+    }
+  }
+};
+
 struct Plant {
   int fd = -1;
   pcc_can_cfg_t cfg{};
   pcc_can_rx_t rx{};
-  bool answer = true, heartbeats = true, corrupt_next = false;
+  bool answer = true, heartbeats = true, corrupt_next = false, forge = false;
+  pcc_can_secoc_t sec{};          // the plant's key (authenticated FD)
+  pcc_can_secoc_t forger{};       // an attacker's frames: another key
+  uint64_t fv = kClockUs;         // the plant's freshness
+  int64_t forged = 0;
   int64_t periods = 0;
   unsigned hb_counter[PCC_MAX_JOINTS] = {};
   std::vector<pcc_can_cmd_t> cmds;
 
-  void Init(int f, pcc_can_mode_t mode, int n_p) {
+  void Init(int f, pcc_can_mode_t mode, int n_p, uint8_t* key = nullptr, uint8_t* other = nullptr) {
     fd = f;
-    cfg = {mode, n_p};
+    cfg = {mode, n_p, key != nullptr ? 1 : 0};
     pcc_can_rx_cfg_t rc{};
     rc.can = cfg;
+    if (key != nullptr) {
+      sec = {Hmac, key};
+      forger = {Hmac, other};
+      rc.secoc = sec;
+      rc.fv_start = kClockUs - 1000000;  // the runtime's clock is 1 s ahead of ours at most
+    }
     rc.role = PCC_CAN_ROLE_PLANT;
     rc.period_us = 1000;
     rc.hb_timeout_us = 250000;
@@ -74,6 +107,18 @@ struct Plant {
     const int k = pcc_can_encode_state(&cfg, &s, f);
     ASSERT_GT(k, 0);
     if (corrupt_next) f[k - 1].data[5] ^= 0x10, corrupt_next = false;  // one bit of the last frame
+    if (cfg.auth) {
+      if (forge) {  // before the genuine answer: an attacker's state, far off, same counter
+        pcc_can_frame_t bad[PCC_CAN_MAX_FRAMES];
+        for (int j = 0; j < n; ++j) s.q[j] = s.phi[j] = 1.5;
+        ASSERT_EQ(pcc_can_encode_state(&cfg, &s, bad), 1);
+        ASSERT_EQ(pcc_can_secoc_protect(&forger, fv + 500, &bad[0]), PCC_CAN_OK);
+        Write(bad[0]);
+        ++forged;
+      }
+      ASSERT_EQ(pcc_can_secoc_protect(&sec, fv, &f[0]), PCC_CAN_OK);
+      fv += 1000;
+    }
     for (int i = 0; i < k; ++i) Write(f[i]);
   }
   // One period: every waiting frame, each complete command answered, heartbeats every 100 ms.
@@ -119,14 +164,22 @@ struct CanLoop : ::testing::Test {
   Plant plant;
   std::vector<pcc_actuator_cmd_t> sent;
 
-  void Start(pcc_can_mode_t mode) {
+  Keys keys;
+  uint64_t clock_us = kClockUs;
+
+  void Start(pcc_can_mode_t mode, bool auth = false) {
     ASSERT_TRUE(fx.Load());
     ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK, 0, sv), 0);
     ASSERT_EQ(pcc_transport_can_init(&can, &fx.cfg.arm, mode, 1000), PCC_RT_OK);
     can.open_fn = OpenPair;
     can.open_user = &sv[0];
+    if (auth) {
+      ASSERT_EQ(pcc_transport_can_set_key(&can, keys.good), PCC_RT_OK);
+      can.fv_clock = StepClock;
+      can.fv_clock_user = &clock_us;
+    }
     ASSERT_EQ(kRecordingOps.open(&can, "pair"), PCC_RT_OK);
-    plant.Init(sv[1], mode, fx.cfg.arm.n_joints);
+    plant.Init(sv[1], mode, fx.cfg.arm.n_joints, auth ? keys.good : nullptr, keys.other);
     pcc_sup_cfg_t sup;
     pcc_sup_cfg_default(&sup);
     ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &kRecordingOps, &can), PCC_RT_OK);
@@ -206,6 +259,35 @@ TEST_F(CanLoop, FdModeCarriesTheFinerFields) {
   EXPECT_EQ(matched, 500);
   EXPECT_LE(diff, Lsb(PCC_CAN_FD, 0) / 2 + 1e-12);  // 7.6e-6 rad
   EXPECT_EQ(can.stats.frames_tx, 500 + can.stats.heartbeats_tx);  // one FD frame per tick
+}
+
+// Authenticated FD: the plan plays; an attacker's state before every genuine one (another key,
+// the same counter) is refused and counted each time and never moves the arm's state or HOLDs.
+TEST_F(CanLoop, FdWithAKeyRefusesForgedStatesAndKeepsRunning) {
+  ASSERT_GE(sodium_init(), 0);
+  Start(PCC_CAN_FD, true);
+  for (int k = 0; k < 200; ++k) ASSERT_GE(Tick(), 0);
+  EXPECT_EQ(rt.sup.state, PCC_SUP_RUN);
+  EXPECT_EQ(can.stats.auth_refused, 0);
+  EXPECT_EQ(plant.rx.stats.auth_mac + plant.rx.stats.auth_fresh, 0);
+  EXPECT_EQ(plant.rx.stats.hold, 0);
+  EXPECT_EQ(plant.cmds.size(), 200u);  // every SYNC verified
+  plant.forge = true;
+  const int64_t states = can.stats.states;
+  for (int k = 0; k < 300; ++k) ASSERT_EQ(Tick(), PCC_SUP_RUN) << k;
+  EXPECT_EQ(plant.forged, 300);
+  EXPECT_EQ(can.rx.stats.auth_mac, 299);  // the last forgery is still on its way
+  EXPECT_EQ(can.stats.auth_refused, 299);
+  EXPECT_EQ(can.stats.states - states, 300);  // every genuine one, none of the forged
+  EXPECT_EQ(can.rx.stats.hold, 0);
+  EXPECT_EQ(can.stats.hold_polls, 0);
+  EXPECT_EQ(rt.bad_frames, 0);
+  int64_t matched = 0;
+  EXPECT_LE(MaxCmdDiff(sent, plant.cmds, &matched), Lsb(PCC_CAN_FD, 0) / 2 + 1e-12);
+  EXPECT_EQ(matched, 500);
+  // the forged q = 1.5 never arrived: the last state is the plant's answer to the last command
+  EXPECT_LT(std::fabs(can.rx.state.q[0] - plant.cmds[498].phi[0]), Lsb(PCC_CAN_FD, 0));
+  EXPECT_NE(can.rx.state.q[0], 1.5);
 }
 
 TEST_F(CanLoop, BusOffHoldsWithinOneTickUntilTheControllerRestarts) {
@@ -301,6 +383,107 @@ TEST(CanTransport, OpenFailureKeepsTheErrno) {
     GTEST_SKIP() << "this kernel has a vcan0";
   }
   EXPECT_TRUE(fd == -EAFNOSUPPORT || fd == -ENODEV) << std::strerror(-fd);
+}
+
+// The receiver of the transport alone: frames written into the socketpair, the states delivered.
+struct Delivered {
+  std::vector<pcc_joint_state_t> states;
+  static void Fn(void* user, const char* channel, const void* buf, int len) {
+    pcc_joint_state_t js;
+    if (std::strcmp(channel, PCC_CH_JOINT_STATE) == 0 && pcc_joint_state_t_decode(buf, 0, len, &js) > 0) {
+      static_cast<Delivered*>(user)->states.push_back(js);
+    }
+  }
+};
+
+TEST(CanTransport, ForgedFdFramesAreRefusedCountedAndNeverDelivered) {
+  ASSERT_GE(sodium_init(), 0);
+  RtFixture fx;
+  ASSERT_TRUE(fx.Load());
+  Keys keys;
+  int sv[2];
+  ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK, 0, sv), 0);
+  pcc_transport_can_t can;
+  ASSERT_EQ(pcc_transport_can_init(&can, &fx.cfg.arm, PCC_CAN_FD, 1000), PCC_RT_OK);
+  can.open_fn = OpenPair;
+  can.open_user = &sv[0];
+  uint64_t clock_us = kClockUs;
+  can.fv_clock = StepClock;
+  can.fv_clock_user = &clock_us;
+  ASSERT_EQ(pcc_transport_can_set_key(&can, keys.good), PCC_RT_OK);
+  ASSERT_EQ(pcc_transport_can_ops.open(&can, "pair"), PCC_RT_OK);
+  EXPECT_EQ(pcc_transport_can_set_key(&can, keys.good), PCC_RT_ERR_ARG);  // open already
+  EXPECT_NE(std::strstr(can.key_error, "before open"), nullptr);
+  const int n = fx.cfg.arm.n_joints;
+  const pcc_can_cfg_t cfg = {PCC_CAN_FD, n, 1};
+  const pcc_can_secoc_t good = {Hmac, keys.good}, other = {Hmac, keys.other};
+  auto frame = [&](int64_t seq, double q, const pcc_can_secoc_t& sec, uint64_t fv) {
+    pcc_can_state_t s{};
+    s.seq = seq;
+    s.n_q = 2 * n;
+    for (int j = 0; j < n; ++j) s.q[j] = s.phi[j] = q, s.phi[n + j] = 0.25;
+    pcc_can_frame_t f[PCC_CAN_MAX_FRAMES];
+    EXPECT_EQ(pcc_can_encode_state(&cfg, &s, f), 1);
+    EXPECT_EQ(pcc_can_secoc_protect(&sec, fv, &f[0]), PCC_CAN_OK);
+    return f[0];
+  };
+  Delivered got;
+  auto put = [&](const pcc_can_frame_t& f) {
+    EXPECT_EQ(pcc_can_socket_write(sv[1], &f), 0);
+    return pcc_transport_can_ops.poll(&can, Delivered::Fn, &got);
+  };
+  const pcc_can_frame_t first = frame(1, 0.5, good, kClockUs + 10);
+  EXPECT_EQ(put(first), 1);
+  EXPECT_EQ(put(frame(2, 1.5, other, kClockUs + 1010)), 0);  // another key
+  EXPECT_EQ(put(first), 0);                                  // replayed
+  pcc_can_frame_t flipped = frame(2, 0.5, good, kClockUs + 1010);
+  flipped.data[4] ^= 0x01;                                   // q_p of joint 1, checksum made right
+  pcc_can_e2e_protect(&flipped, flipped.data[2]);
+  EXPECT_EQ(put(flipped), 0);
+  EXPECT_EQ(put(frame(2, 1.5, good, kClockUs - 2000000000ull)), 0);  // older than the reference
+  EXPECT_EQ(can.rx.stats.auth_mac, 2);
+  EXPECT_EQ(can.rx.stats.auth_fresh, 2);
+  EXPECT_EQ(can.stats.auth_refused, 4);
+  EXPECT_EQ(can.stats.hold_polls, 0);  // refused, not HOLD
+  EXPECT_EQ(put(frame(2, 0.75, good, kClockUs + 1010)), 1);
+  ASSERT_EQ(got.states.size(), 2u);
+  EXPECT_EQ(got.states[0].seq, 1);
+  EXPECT_EQ(got.states[1].seq, 2);
+  EXPECT_EQ(got.states[0].q[0], 0.5);
+  EXPECT_EQ(got.states[1].q[0], 0.75);
+  EXPECT_EQ(can.stats.states, 2);
+  // the runtime's SYNC carries the clock's freshness, its MAC verifies with the key
+  pcc_actuator_cmd_t c{};
+  c.tick = 3;
+  c.n_q = 2 * n;
+  for (int j = 0; j < n; ++j) c.phi[n + j] = 0.1;
+  uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
+  const int len = pcc_actuator_cmd_t_encode(buf, 0, sizeof buf, &c);
+  ASSERT_GT(len, 0);
+  ASSERT_EQ(pcc_transport_can_ops.send(&can, PCC_CH_ACTUATOR_CMD, buf, len), PCC_RT_OK);
+  pcc_can_frame_t sync;
+  pcc_can_errframe_t e;
+  ASSERT_EQ(pcc_can_socket_read(sv[1], &sync, &e), PCC_CAN_IO_FRAME);
+  EXPECT_EQ(sync.len, pcc_can_cmd_len(&cfg));
+  uint64_t fv = 0;
+  EXPECT_EQ(pcc_can_secoc_verify(&good, kClockUs, pcc_can_secoc_window_default(), &sync, &fv), PCC_CAN_OK);
+  EXPECT_GT(fv, kClockUs);
+  EXPECT_EQ(pcc_can_secoc_verify(&other, kClockUs, pcc_can_secoc_window_default(), &sync, &fv), PCC_CAN_ERR_MAC);
+  pcc_transport_can_ops.close(&can);
+  close(sv[1]);
+}
+
+TEST(CanTransport, AKeyNeedsCanFd) {
+  RtFixture fx;
+  ASSERT_TRUE(fx.Load());
+  Keys keys;
+  pcc_transport_can_t can;
+  ASSERT_EQ(pcc_transport_can_init(&can, &fx.cfg.arm, PCC_CAN_CLASSIC, 1000), PCC_RT_OK);
+  EXPECT_EQ(pcc_transport_can_set_key(&can, keys.good), PCC_RT_ERR_ARG);
+  ASSERT_NE(can.key_error, nullptr);
+  EXPECT_NE(std::strstr(can.key_error, "no room for a MAC"), nullptr) << can.key_error;
+  EXPECT_EQ(can.rx_cfg.can.auth, 0);
+  EXPECT_EQ(pcc_transport_can_set_key(&can, nullptr), PCC_RT_ERR_ARG);
 }
 
 TEST(CanTransport, ErrorFramesAreClassified) {

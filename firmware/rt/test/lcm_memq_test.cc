@@ -3,6 +3,7 @@
 #include <lcm/lcm.h>
 
 #include <cstring>
+#include <vector>
 
 #include "rt_test_util.h"
 
@@ -79,3 +80,73 @@ TEST(LcmTransport, MemqRoundTripWithATaskOffset) {
 }
 
 }  // namespace
+
+// With --auth-key: forged, unauthenticated and replayed states are refused by the transport and
+// counted, never delivered; to the runtime they are silence, so it holds once the genuine states
+// stop (the stale-state watchdog, not a bad frame) and resumes when they come back.
+TEST(LcmTransport, ForgedStatesAreSilenceAndHoldAfterTheWatchdog) {
+  RtFixture fx;
+  ASSERT_TRUE(fx.Load());
+  uint8_t key[PCC_KEY_LEN], other[PCC_KEY_LEN];
+  std::memset(key, 1, sizeof key);
+  std::memset(other, 2, sizeof other);
+  pcc_msg_auth_t rt_auth, plant, forger;
+  ASSERT_EQ(pcc_msg_auth_init(&rt_auth, key, 0, PCC_AUTH_WINDOW_US_DEFAULT), PCC_AUTH_OK);
+  ASSERT_EQ(pcc_msg_auth_init(&plant, key, 0, PCC_AUTH_WINDOW_US_DEFAULT), PCC_AUTH_OK);
+  ASSERT_EQ(pcc_msg_auth_init(&forger, other, 0, PCC_AUTH_WINDOW_US_DEFAULT), PCC_AUTH_OK);
+  pcc_transport_lcm_t lcm{};
+  lcm.auth = &rt_auth;
+  ASSERT_EQ(pcc_transport_lcm_ops.open(&lcm, "memq://"), PCC_RT_OK);
+  Received got;
+  lcm_subscribe(lcm.lcm, PCC_CH_RT_STATUS, OnFrame, &got);
+  pcc_sup_cfg_t sup;
+  pcc_sup_cfg_default(&sup);
+  pcc_runtime_t rt;
+  ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
+  rt.auth_refused = &lcm.auth_refused;
+  int64_t seq = 0;
+  std::vector<uint8_t> last_genuine;
+  auto state = [&](pcc_msg_auth_t* a) {
+    pcc_joint_state_t s{};
+    s.seq = ++seq;
+    s.n_q = fx.plan.n_q;
+    for (int i = 0; i < fx.plan.n_q; ++i) s.q[i] = rt.tick.q_cmd[i];
+    std::vector<uint8_t> b(PCC_TRANSPORT_MAX_FRAME + PCC_AUTH_TRAILER_LEN);
+    int len = pcc_joint_state_t_encode(b.data(), 0, PCC_TRANSPORT_MAX_FRAME, &s);
+    if (a) len = pcc_msg_auth_seal(a, PCC_CH_JOINT_STATE, b.data(), len, pcc_msg_auth_now_us(), b.data(), static_cast<int>(b.size()));
+    b.resize(static_cast<size_t>(len));
+    return b;
+  };
+  auto publish = [&](const std::vector<uint8_t>& b) {
+    ASSERT_EQ(lcm_publish(lcm.lcm, PCC_CH_JOINT_STATE, b.data(), static_cast<unsigned>(b.size())), 0);
+  };
+  for (int k = 0; k < 50; ++k) {
+    publish(last_genuine = state(&plant));
+    ASSERT_EQ(pcc_runtime_process(&rt, 1000), PCC_SUP_RUN) << k;
+  }
+  int ticks = 0, st = PCC_SUP_RUN;
+  while (st == PCC_SUP_RUN && ticks < 100) {
+    publish(state(&forger));   // another key
+    publish(state(nullptr));   // no trailer
+    publish(last_genuine);     // a replay
+    st = pcc_runtime_process(&rt, 1000);
+    ++ticks;
+  }
+  EXPECT_EQ(st, PCC_SUP_HOLD);
+  EXPECT_EQ(ticks, sup.stale_ticks);
+  EXPECT_EQ(rt.sup.reason, PCC_SUP_REASON_STALE);
+  EXPECT_EQ(rt.bad_frames, 0);
+  EXPECT_EQ(rt.states_received, 50);
+  EXPECT_EQ(lcm.auth_refused, 3 * ticks);
+  EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_TAG], ticks);
+  EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_MISSING], ticks);
+  EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_REPLAY], ticks);
+  for (int k = 0; k < 100; ++k) {
+    publish(state(&plant));
+    st = pcc_runtime_process(&rt, 1000);
+  }
+  EXPECT_EQ(st, PCC_SUP_RUN);
+  lcm_handle_timeout(lcm.lcm, 0);
+  EXPECT_EQ(got.st.auth_refused, 3 * ticks);  // the status carries the count
+  pcc_transport_lcm_ops.close(&lcm);
+}

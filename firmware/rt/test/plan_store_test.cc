@@ -27,8 +27,8 @@ std::vector<uint8_t> Encode(const pcc_plan_header_t& h) {
 
 // A knot message with values v and its own CRC.
 std::vector<uint8_t> EncodeKnot(int64_t index, double s, const std::vector<double>& v) {
-  std::vector<uint8_t> b(30 + 8 * v.size());
-  EXPECT_EQ(pcc_plan_knot_encode(b.data(), static_cast<int>(b.size()), index, s, v.data(), static_cast<int>(v.size())),
+  std::vector<uint8_t> b(31 + 8 * v.size());
+  EXPECT_EQ(pcc_plan_knot_encode(b.data(), static_cast<int>(b.size()), index, s, v.data(), static_cast<int>(v.size()), nullptr),
             static_cast<int>(b.size()));
   return b;
 }
@@ -79,17 +79,29 @@ TEST(PlanStore, KnotEncoderMatchesTheGeneratedOne) {
   k.s = 0.4375;
   k.n_v = 33;
   k.v = v.data();
+  uint8_t no_next = 0;
+  k.next = &no_next;  // n_next = 0
   std::vector<uint8_t> gen(pcc_plan_knot_t_encoded_size(&k));
   pcc_plan_knot_t_encode(gen.data(), 0, static_cast<int>(gen.size()), &k);
   const std::vector<uint8_t> own = EncodeKnot(77, 0.4375, v);
   ASSERT_EQ(own.size(), gen.size());
   EXPECT_TRUE(std::equal(own.begin(), own.end() - 4, gen.begin()));
+  // with the chain hash of a signed plan
+  uint8_t next[PCC_PLAN_NEXT_LEN];
+  for (int i = 0; i < PCC_PLAN_NEXT_LEN; ++i) next[i] = static_cast<uint8_t>(7 * i + 3);
+  k.n_next = PCC_PLAN_NEXT_LEN;
+  k.next = next;
+  std::vector<uint8_t> gen_chained(pcc_plan_knot_t_encoded_size(&k)), own_chained(gen_chained.size());
+  pcc_plan_knot_t_encode(gen_chained.data(), 0, static_cast<int>(gen_chained.size()), &k);
+  ASSERT_EQ(pcc_plan_knot_encode(own_chained.data(), static_cast<int>(own_chained.size()), 77, 0.4375, v.data(), 33, next),
+            static_cast<int>(gen_chained.size()));
+  EXPECT_TRUE(std::equal(own_chained.begin(), own_chained.end() - 4, gen_chained.begin()));
   const uint32_t crc = pcc_crc32_update(0, own.data(), own.size() - 4);
   EXPECT_EQ(own[own.size() - 4], crc >> 24);
   EXPECT_EQ(own[own.size() - 1], crc & 0xff);
   uint8_t small[100];
-  EXPECT_EQ(pcc_plan_knot_encode(small, sizeof small, 0, 0.0, v.data(), 33), PCC_RT_ERR_ARG);
-  EXPECT_EQ(pcc_plan_knot_encode(small, sizeof small, 0, 0.0, v.data(), 0), PCC_RT_ERR_ARG);
+  EXPECT_EQ(pcc_plan_knot_encode(small, sizeof small, 0, 0.0, v.data(), 33, nullptr), PCC_RT_ERR_ARG);
+  EXPECT_EQ(pcc_plan_knot_encode(small, sizeof small, 0, 0.0, v.data(), 0, nullptr), PCC_RT_ERR_ARG);
 }
 
 TEST(PlanStore, CallOrderAndArgumentsAreChecked) {
@@ -131,7 +143,7 @@ TEST(PlanStore, HeaderChecksSayWhatIsWrong) {
   refused(h, PCC_RT_ERR_FULL, "plan: 3 knots, the store holds 2 to 2");
   h = Header(fx, 2);
   h.format_version = 1;
-  refused(h, PCC_RT_ERR_VERSION, "plan: format version 1, expected 2");
+  refused(h, PCC_RT_ERR_VERSION, "plan: format version 1, expected " + std::to_string(PCC_PLAN_HEADER_T_FORMAT_VERSION));
   h = Header(fx, 2);
   h.ramp_s = 3.0;  // longer than the one pass
   refused(h, PCC_RT_ERR_DIMS,
@@ -175,7 +187,7 @@ TEST(PlanStore, KnotChecksSayWhatIsWrong) {
     Small sm;  // wrong number of values for the arm
     ASSERT_TRUE(sm.Start(Header(sm.fx, 3)));
     EXPECT_EQ(sm.Knot(0, 0.0, std::vector<double>(30, 0.0)), PCC_RT_ERR_DECODE);
-    EXPECT_STREQ(sm.st.why, "plan: knot 0 does not decode as pcc.plan_knot_t with 33 values (270 bytes)");
+    EXPECT_STREQ(sm.st.why, "plan: knot 0 does not decode as pcc.plan_knot_t with 33 values (271 bytes)");
   }
   {
     Small sm;  // a lost knot, then s not increasing, then a NaN

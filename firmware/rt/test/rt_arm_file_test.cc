@@ -41,6 +41,26 @@ TEST(RtArmFile, FillsDefaultsAndTheTickSettings) {
   EXPECT_EQ(cfg.tick.arm, &cfg.arm);
   EXPECT_EQ(cfg.tick.feedforward, PCC_TICK_FF_STATIC);  // no dynamics section
   EXPECT_EQ(cfg.has_dynamics, 0);
+  EXPECT_EQ(cfg.limits.offset_position, 0.01);  // pcc_input_limits_default
+  EXPECT_EQ(cfg.limits.state_actuator_rate, 5 * 10.0);
+  EXPECT_EQ(cfg.limits.refusals_hold, 10);
+
+  ASSERT_EQ(Parse(kArm + R"(
+runtime:
+  input_limits:
+    offset: {position: 0.002, compliance_step: 1e9}
+    joint_state: {margin: {angle: 0.2}, rate: {actuator: 30}}
+    refusals_hold: 3
+    refusals_window: 50
+)", &cfg, &why), PCC_RT_OK) << why;
+  EXPECT_EQ(cfg.limits.offset_position, 0.002);
+  EXPECT_EQ(cfg.limits.offset_position_step, 0.0005);
+  EXPECT_EQ(cfg.limits.offset_compliance_step, 1e9);
+  EXPECT_EQ(cfg.limits.state_margin_angle, 0.2);
+  EXPECT_EQ(cfg.limits.state_margin_compliance, 0.1);
+  EXPECT_EQ(cfg.limits.state_actuator_rate, 30.0);
+  EXPECT_EQ(cfg.limits.refusals_hold, 3);
+  EXPECT_EQ(cfg.limits.refusals_window, 50);
 
   ASSERT_EQ(Parse(kArm + R"(
 runtime:
@@ -101,6 +121,12 @@ TEST(RtArmFile, RefusesWithOneLineNamingTheKey) {
        "t.yaml: arm.name: expected at most 31 characters, got 33"},
       {"arm: {links: [{length: 1, transmission: 2}], vsa: {profile: linear, phi: [0, 1], compliance: [0.1, 1]}}",
        "t.yaml: arm.links[0].transmission: kinematic-only arms have no arm file"},
+      {kArm + "runtime: {input_limits: {offset: {position: 0}}}", "t.yaml: runtime.input_limits.offset.position: must be > 0, got 0"},
+      {kArm + "runtime: {input_limits: {offset: {size: 1}}}", "t.yaml: runtime.input_limits.offset: unknown key 'size'"},
+      {kArm + "runtime: {input_limits: {joint_state: {rate: {angle: .nan}}}}",
+       "t.yaml: runtime.input_limits.joint_state.rate.angle: expected a number, got '.nan'"},
+      {kArm + "runtime: {input_limits: {refusals_hold: 2.5}}",
+       "t.yaml: runtime.input_limits.refusals_hold: expected a whole count in [1, 1000000]"},
       {"arm: [1, 2\n", "t.yaml: YAML: line "},
       {"", "t.yaml: empty arm file"},
   };

@@ -7,7 +7,11 @@
 
 #include <vector>
 
+#include <cmath>
+
 extern "C" {
+#include "pcc_actuator_cmd_t.h"
+#include "pcc_joint_state_t.h"
 #include "pcc_plan_file.h"
 #include "pcc_rt_arm_file.h"
 #include "pcc_runtime.h"
@@ -47,3 +51,43 @@ struct RtFixture {
     return p;
   }
 };
+
+// The runtime over the loopback transport, the test playing the plant.
+struct LoopRuntime : RtFixture {
+  pcc_transport_loop_t loop{};
+  pcc_runtime_t rt{};
+  int64_t seq = 0;
+
+  bool Start() {
+    if (!Load()) return false;
+    pcc_sup_cfg_t sup;
+    pcc_sup_cfg_default(&sup);
+    return pcc_runtime_init(&rt, &player, &cfg.tick, &sup, &pcc_transport_loop_ops, &loop) ==
+           PCC_RT_OK;
+  }
+  void SendState(double nan_at = 0.0, int64_t seq_override = -1) {
+    pcc_joint_state_t s{};
+    s.seq = seq_override >= 0 ? seq_override : ++seq;
+    s.n_q = rt.tick.n;
+    for (int i = 0; i < rt.tick.n; ++i) s.q[i] = rt.tick.q_cmd[i];
+    if (nan_at != 0.0) s.q[1] = NAN;
+    uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
+    const int len = pcc_joint_state_t_encode(buf, 0, sizeof buf, &s);
+    ASSERT_GT(len, 0);
+    ASSERT_EQ(pcc_loop_inject(&loop, PCC_CH_JOINT_STATE, buf, len), PCC_RT_OK);
+  }
+  pcc_actuator_cmd_t LastCommand() {
+    pcc_actuator_cmd_t c{};
+    EXPECT_GT(pcc_actuator_cmd_t_decode(loop.last_cmd.data, 0, loop.last_cmd.len, &c), 0);
+    return c;
+  }
+  int Run(int ticks, bool with_state) {
+    int state = -1;
+    for (int i = 0; i < ticks; ++i) {
+      if (with_state) SendState();
+      state = pcc_runtime_process(&rt, 1000);
+    }
+    return state;
+  }
+};
+

@@ -6,6 +6,7 @@
 #include <lcm/eventlog.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -26,6 +27,7 @@ extern "C" {
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_knot_t.h"
 #include "pcc_plan_player.h"
+#include "pcc_plan_sign.h"
 #include "pcc_rt_arm_file.h"
 #include "pcc_tick.h"
 }
@@ -120,7 +122,11 @@ TEST(PlanExport, KnotsRoundTripWithCrcAndTaskConsistencyToSecondOrder) {
   const Model& model = b.model;
   ASSERT_EQ(b.path.status, PathStatus::kCompleted);
   const std::string file = TempPlanFile();
-  const PlanExportInfo info = WritePlan(file, model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11);
+  // signed: its knots carry a 32-byte chain hash, so the generated decoder (which copies a
+  // zero-length array from lcm_malloc(0), NULL) sees no empty array
+  PlanExportOptions opt;
+  opt.sign = true;
+  const PlanExportInfo info = WritePlan(file, model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11, -1, opt);
   EXPECT_EQ(info.dt_us, 2000);
   EXPECT_FALSE(info.periodic);
 
@@ -131,6 +137,10 @@ TEST(PlanExport, KnotsRoundTripWithCrcAndTaskConsistencyToSecondOrder) {
   EXPECT_STREQ(ev->channel, PCC_CH_PLAN_HEADER);
   pcc_plan_header_t h;
   ASSERT_GE(pcc_plan_header_t_decode(ev->data, 0, ev->datalen, &h), 0);
+  lcm_eventlog_free_event(ev);
+  ev = lcm_eventlog_read_next_event(log);
+  ASSERT_NE(ev, nullptr);
+  EXPECT_STREQ(ev->channel, PCC_CH_PLAN_SIGNATURE);
   lcm_eventlog_free_event(ev);
   EXPECT_EQ(h.format_version, PCC_PLAN_HEADER_T_FORMAT_VERSION);
   EXPECT_EQ(h.knot_count, info.knot_count);
@@ -160,6 +170,7 @@ TEST(PlanExport, KnotsRoundTripWithCrcAndTaskConsistencyToSecondOrder) {
     EXPECT_GT(k.s, prev_s);
     EXPECT_EQ(static_cast<uint32_t>(k.crc32), own);
     ASSERT_EQ(k.n_v, 3 * (6 + 5));
+    ASSERT_EQ(k.n_next, PCC_PLAN_NEXT_LEN);
     prev_s = k.s;
     const VectorXd q = Vec(k.v, 6), qs = Vec(k.v + 6, 6), qss = Vec(k.v + 12, 6);
     const VectorXd x = Vec(k.v + 18, 5), xs = Vec(k.v + 23, 5), xss = Vec(k.v + 28, 5);
@@ -428,6 +439,54 @@ TEST(PlanExport, RefusesABudgetTheKnotsCannotMeet) {
         << err.what();
   }
   EXPECT_EQ(std::fopen(file.c_str(), "r"), nullptr) << "no plan file";
+}
+
+// A signed plan: the same knots (values, count, interpolation) as the unsigned one, each carrying
+// the hash of the next, the signature after the header; the runtime's verified reader takes it
+// with the signer's public key and refuses it with another, and refuses the unsigned plan.
+TEST(PlanExport, SignedPlanVerifiesWithItsKeyOnly) {
+  Block b(2.0, 500.0);
+  PlanExportOptions opt;
+  opt.sign = true;
+  for (size_t i = 0; i < opt.sign_seed.size(); ++i) opt.sign_seed[i] = static_cast<uint8_t>(3 * i + 1);
+  uint8_t pk[PCC_KEY_LEN], other[PCC_KEY_LEN];
+  ASSERT_EQ(pcc_plan_public_key(opt.sign_seed.data(), pk), 0);
+  std::array<uint8_t, 32> seed2{};
+  ASSERT_EQ(pcc_plan_public_key(seed2.data(), other), 0);
+
+  const std::string signed_file = TempPlanFile() + ".signed", plain_file = TempPlanFile();
+  const PlanExportInfo si = WritePlan(signed_file, b.model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11, -1, opt);
+  const PlanExportInfo pi = WritePlan(plain_file, b.model, *b.spec.path, &b.solver, b.path, b.spec.execution, 1e-11);
+  EXPECT_EQ(si.knot_count, pi.knot_count);
+  EXPECT_EQ(si.interp_position, pi.interp_position);
+  EXPECT_NE(si.knots_crc32, pi.knots_crc32);  // the knots carry their chain hash
+  // + the chain hashes, + the signature event (28 bytes of event header, the channel, 8 + 128)
+  EXPECT_EQ(si.bytes - pi.bytes, si.knot_count * PCC_PLAN_NEXT_LEN + 28 + 18 + 8 + 128);
+  EXPECT_EQ(si.signer.size(), 64u);
+  EXPECT_TRUE(pi.signer.empty());
+
+  auto load = [&](const std::string& file, const uint8_t* key, std::string* why) {
+    std::vector<double> pool(1 << 20);
+    pcc_plan_store_t st;
+    pcc_plan_store_init(&st, &b.model.arm(), b.model.arm_name().c_str(), b.model.m_p(), si.dt_us, pool.data(), pool.size());
+    pcc_plan_verify_t v;
+    EXPECT_EQ(pcc_plan_verify_init(&v, reinterpret_cast<const uint8_t(*)[PCC_KEY_LEN]>(key), 1), 0);
+    const int err = pcc_plan_file_load_verified(&st, file.c_str(), &v);
+    *why = st.why;
+    return err;
+  };
+  std::string why;
+  EXPECT_EQ(load(signed_file, pk, &why), PCC_RT_OK) << why;
+  EXPECT_EQ(load(signed_file, other, &why), PCC_RT_ERR_AUTH);
+  EXPECT_EQ(why, "plan: signed by a key that is not trusted (--trust-key)");
+  EXPECT_EQ(load(plain_file, pk, &why), PCC_RT_ERR_AUTH);
+  EXPECT_EQ(why, "plan: not signed (a trusted key is configured; sign with pcc-plan --sign)");
+  // without a trusted key both play, the same points
+  auto a = Play(signed_file, b.model, si.dt_us), c = Play(plain_file, b.model, pi.dt_us);
+  ASSERT_EQ(a->points.size(), c->points.size());
+  for (size_t k = 0; k < a->points.size(); k += 97) EXPECT_EQ(a->points[k].q[0], c->points[k].q[0]);
+  std::remove(signed_file.c_str());
+  std::remove(plain_file.c_str());
 }
 
 }  // namespace

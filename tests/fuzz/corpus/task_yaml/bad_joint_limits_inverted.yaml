@@ -1,0 +1,12 @@
+# expect: arm.joint_limits: joint 2 needs min < max
+arm:
+  links:
+    - {length: 0.46, weight: 0.46}
+    - {length: 0.43, weight: 0.43}
+    - {length: 0.11, weight: 0.11}
+  gravity: [0, -1]
+  joint_limits: {min: [-3, 3, -3], max: [3, -3, 3]}
+  vsa: {profile: exponential, phi: [0, pi/2], compliance: [0.001, 10]}
+task:
+  path: {kind: block, start: [0.3, 0.15], end: [0.7, 0.15], lambda2: 0.1}
+initial: {elbow: up}

@@ -1,0 +1,11 @@
+# expect: arm.vsa.compliance: exponential profile needs min > 0
+arm:
+  links:
+    - {length: 0.46, weight: 0.46}
+    - {length: 0.43, weight: 0.43}
+    - {length: 0.11, weight: 0.11}
+  gravity: [0, -1]
+  vsa: {profile: exponential, phi: [0, pi/2], compliance: [0, 10]}
+task:
+  path: {kind: block, start: [0.3, 0.15], end: [0.7, 0.15], lambda2: 0.1}
+initial: {elbow: up}

@@ -1,0 +1,19 @@
+# The block task (tasks/block_3r.yaml) with a post in the way (sim/env/obstacle_3r.yaml): the end
+# effector moves along y = 0.15 at x = 0.3 + 0.4 t and comes within the post's clearance 0.02 of its
+# left edge x = 0.6 at t = 0.7, where the instantaneous planner stops with a collision event.
+name: obstacle_3r
+arm:
+  name: anthropomorphic-3r        # l = 0.46, 0.43, 0.11 of the reach; weight proportional to length
+  links:
+    - {length: 0.46, weight: 0.46, com: 0.5}
+    - {length: 0.43, weight: 0.43, com: 0.5}
+    - {length: 0.11, weight: 0.11, com: 0.5}
+  gravity: [0, -1]
+  vsa: {profile: exponential, phi: [0, pi/2], compliance: [0.001, 10]}
+task:
+  coordinates: particle
+  path: {kind: block, start: [0.3, 0.15], end: [0.7, 0.15], lambda2: 0.1}
+criterion: actuator
+initial: {elbow: up, psi: 0}      # psi = pi gives the second start of the thesis
+execution: {duration_s: 10, rate_hz: 1000}
+environment: {file: ../sim/env/obstacle_3r.yaml}
