@@ -32,10 +32,7 @@ void SimLcmNode::OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void
   int len = static_cast<int>(rbuf->data_size);
   if (self->auth_ != nullptr) {
     len = pcc_msg_auth_open(self->auth_, channel, rbuf->data, len, pcc_msg_auth_now_us());
-    if (len < 0) {
-      ++self->auth_refused_;
-      return;
-    }
+    if (len < 0) return;  // counted in auth_
   }
   pcc_actuator_cmd_t cmd;
   if (pcc_actuator_cmd_t_decode(rbuf->data, 0, len, &cmd) < 0) {

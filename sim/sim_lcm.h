@@ -33,7 +33,7 @@ class SimLcmNode {
 
   // lcm and auth stay the caller's. `log` may be null; the header row is written here. With
   // auth (docs/security.md) every message published is sealed and a command that does not open
-  // is refused, counted in auth_refused() and never applied.
+  // is refused, counted in auth, and never applied.
   SimLcmNode(Simulator* sim, lcm_t* lcm, std::FILE* log, pcc_msg_auth_t* auth = nullptr);
   ~SimLcmNode();
   SimLcmNode(const SimLcmNode&) = delete;
@@ -48,7 +48,6 @@ class SimLcmNode {
   bool Tick() { return Receive() >= 0 && Step(); }
   // A lost link: while muted nothing is published (the plant still runs and logs).
   void Mute(bool muted = true) { muted_ = muted; }
-  int64_t auth_refused() const { return auth_refused_; }
 
  private:
   static void OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
@@ -58,7 +57,6 @@ class SimLcmNode {
   pcc_msg_auth_t* auth_;
   lcm_subscription_t* sub_ = nullptr;
   bool muted_ = false;
-  int64_t auth_refused_ = 0;
 };
 
 }  // namespace pcc

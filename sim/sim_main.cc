@@ -237,15 +237,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     pcc_msg_auth_t auth{};
-    if (!a.auth_key.empty()) {
-      uint8_t key[PCC_KEY_LEN];
-      char why[PCC_KEY_WHY_LEN];
-      if (pcc_key_file_read(a.auth_key.c_str(), PCC_KEY_HMAC, key, why, sizeof why) != PCC_KEY_OK) {
-        throw pcc::InputError(std::string("--auth-key: ") + why);
-      }
-      const int err = pcc_msg_auth_init(&auth, key, 0, std::llround(a.auth_window * 1e6));
-      std::memset(key, 0, sizeof key);
-      if (err != PCC_AUTH_OK) throw std::runtime_error("--auth-key: cannot start the MAC (libsodium)");
+    char key_why[PCC_KEY_WHY_LEN];
+    if (!a.auth_key.empty() && pcc_msg_auth_init_file(&auth, a.auth_key.c_str(), std::llround(a.auth_window * 1e6),
+                                                      key_why, sizeof key_why) != PCC_KEY_OK) {
+      throw pcc::InputError(std::string("--auth-key: ") + key_why);
     }
     const pcc::TaskSpec spec = pcc::LoadTaskFile(a.task);
     const pcc::Model model = pcc::MakeModel(spec);
@@ -272,16 +267,8 @@ int main(int argc, char** argv) {
     if (a.can.empty()) {
       pcc::SimLcmNode node(&sim, lcm, log, a.auth_key.empty() ? nullptr : &auth);
       status = Run(node, sim, a, "LCM", &why);
-      if (!a.auth_key.empty()) {
-        const int64_t* r = auth.refused;
-        std::printf("pcc-sim: auth sealed %lld taken %lld refused %lld forged %lld replayed %lld stale %lld truncated %lld "
-                    "unauthenticated %lld senders %lld\n",
-                    static_cast<long long>(auth.sealed), static_cast<long long>(auth.taken),
-                    static_cast<long long>(pcc_msg_auth_refused(&auth)), static_cast<long long>(r[-PCC_AUTH_ERR_TAG]),
-                    static_cast<long long>(r[-PCC_AUTH_ERR_REPLAY]), static_cast<long long>(r[-PCC_AUTH_ERR_STALE]),
-                    static_cast<long long>(r[-PCC_AUTH_ERR_SHORT]), static_cast<long long>(r[-PCC_AUTH_ERR_MISSING]),
-                    static_cast<long long>(r[-PCC_AUTH_ERR_SENDERS]));
-      }
+      char counts[256];
+      if (!a.auth_key.empty()) std::printf("pcc-sim: auth %s\n", pcc_msg_auth_counts(&auth, counts, sizeof counts));
     } else {
       const pcc_can_mode_t mode = a.can_fd ? PCC_CAN_FD : PCC_CAN_CLASSIC;
       const int fd = pcc_can_socket_open(a.can.c_str(), mode, PCC_CAN_ROLE_PLANT);

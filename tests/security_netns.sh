@@ -96,14 +96,9 @@ python3 - "$root" "$work" <<'PY'
 import json, sys
 root, work = sys.argv[1:]
 sys.path.insert(0, f"{root}/tools")
+sys.path.insert(0, f"{root}/tests/security")
 import lcmlog, pcc_auth
-
-def end(path, prefix):
-    for line in open(path):
-        if line.startswith(prefix):
-            w = line.split()
-            return {w[i]: w[i + 1] for i in range(len(prefix.split()), len(w) - 1)}
-    raise SystemExit(f"FAIL: no '{prefix}' line in {path}")
+from end_lines import end
 
 sent = json.load(open(f"{work}/attacked.attack"))
 rt, sim = end(f"{work}/attacked.rt", "pcc-rt: auth"), end(f"{work}/attacked.sim", "pcc-sim: auth")
@@ -147,12 +142,11 @@ PY
 
 # an operator with the key: tools/pcc_offset.py's authenticated offsets (a 2 mm ramp) are taken
 play operator 2
-python3 - "$work" <<'PY'
+python3 - "$root" "$work" <<'PY'
 import sys
-work = sys.argv[1]
-def end(path, prefix):
-    line = next(l for l in open(path) if l.startswith(prefix)).split()
-    return {line[i]: line[i + 1] for i in range(len(prefix.split()), len(line) - 1)}
+root, work = sys.argv[1:]
+sys.path.insert(0, f"{root}/tests/security")
+from end_lines import end
 rt, main = end(f"{work}/operator.rt", "pcc-rt: auth"), end(f"{work}/operator.rt", "pcc-rt: ticks")
 sent = int(open(f"{work}/operator.attack").read().split()[1])
 states = int(end(f"{work}/operator.sim", "pcc-sim: auth")["sealed"])
@@ -209,10 +203,11 @@ python3 - "$root" "$work" <<'PY'
 import json, sys
 root, work = sys.argv[1:]
 sys.path.insert(0, f"{root}/tools")
+sys.path.insert(0, f"{root}/tests/security")
 import lcmlog
+from end_lines import end
 sent = json.load(open(f"{work}/plain.attack"))
-line = next(l for l in open(f"{work}/plain.rt") if l.startswith("pcc-rt: ticks")).split()
-rt = {line[i]: line[i + 1] for i in range(1, len(line) - 1)}
+rt = end(f"{work}/plain.rt", "pcc-rt: ticks")
 print(f"no keys: offsets refused {rt['offsets_refused']} of {sent['offset_unauth']}, states refused "
       f"{rt['states_refused']} of {sent['state_unauth']}")
 assert int(rt["offsets_refused"]) == sent["offset_unauth"] and int(rt["states_refused"]) == sent["state_unauth"]

@@ -409,13 +409,11 @@ def _jsonable(v):
 
 
 def authenticate(events, key, window_us=None):
-    """Each event checked as a receiver holding key would take it, in log order, with the
-    event's timestamp as the receiver's clock: [(event, payload or None, reason)] with reason
-    "taken" or pcc_auth's refusal ("forged", "replayed", ...). One receiver per channel, as a
-    runtime subscribes its channels on one socket."""
-    openers, out = {}, []
+    """Each event checked as one receiver holding key and subscribed to every channel would take
+    it, in log order, with the event's timestamp as the receiver's clock: [(event, payload or
+    None, reason)] with reason "taken" or pcc_auth's refusal ("forged", "replayed", ...)."""
+    op, out = pcc_auth.Opener(key, window_us or pcc_auth.WINDOW_US), []
     for ev in events:
-        op = openers.setdefault(ev.channel, pcc_auth.Opener(key, window_us or pcc_auth.WINDOW_US))
         try:
             out.append((ev, op.open(ev.channel, ev.data, now=ev.timestamp), "taken"))
         except pcc_auth.AuthError as e:

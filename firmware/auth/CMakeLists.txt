@@ -4,7 +4,7 @@
 # runtime modules do not use it.
 add_library(pcc_auth STATIC pcc_key_file.c pcc_msg_auth.c pcc_plan_sign.c)
 target_include_directories(pcc_auth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pcc_auth PUBLIC pcc_lcm_types PRIVATE PkgConfig::SODIUM)
+target_link_libraries(pcc_auth PUBLIC pcc_lcm_types pcc_rt_freestanding PRIVATE PkgConfig::SODIUM)
 target_compile_options(pcc_auth PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)
 
 add_executable(pcc-keygen pcc_keygen_main.c)

@@ -50,7 +50,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "pcc-keygen: %s\n", why);
     return 2;
   }
-  printf("pcc-keygen: wrote %s%s%s\n", argv[2], sign ? " and its public key " : "", sign ? argv[2] : "");
-  if (sign) printf("pcc-keygen: public key: %s.pub\n", argv[2]);
+  printf("pcc-keygen: wrote %s%s%s%s\n", argv[2], sign ? " and its public key " : "", sign ? argv[2] : "",
+         sign ? ".pub" : "");
   return 0;
 }

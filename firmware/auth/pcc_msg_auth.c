@@ -3,6 +3,7 @@
 #include "pcc_msg_auth.h"
 
 #include <sodium.h>
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -78,6 +79,7 @@ static int has_magic(const uint8_t *b, int len) {
 
 static int refuse(pcc_msg_auth_t *a, int err) {
   a->refused[-err]++;
+  a->refused_total++;
   return err;
 }
 
@@ -125,11 +127,26 @@ int pcc_msg_auth_open(pcc_msg_auth_t *a, const char *channel, const void *buf, i
   return n;
 }
 
-int64_t pcc_msg_auth_refused(const pcc_msg_auth_t *a) {
-  int64_t s = 0;
-  if (a == 0) return 0;
-  for (int i = 0; i < PCC_AUTH_N_ERR; ++i) s += a->refused[i];
-  return s;
+int pcc_msg_auth_init_file(pcc_msg_auth_t *a, const char *path, int64_t window_us, char *why, int cap) {
+  uint8_t key[PCC_KEY_LEN];
+  int err = pcc_key_file_read(path, PCC_KEY_HMAC, key, why, cap);
+  if (err == PCC_KEY_OK && pcc_msg_auth_init(a, key, 0, window_us) != PCC_AUTH_OK) {
+    snprintf(why, (size_t)cap, "cannot start the MAC (libsodium)");
+    err = PCC_KEY_ERR_ARG;
+  }
+  sodium_memzero(key, sizeof key);
+  return err;
+}
+
+char *pcc_msg_auth_counts(const pcc_msg_auth_t *a, char *out, int cap) {
+  const int64_t *r = a->refused;
+  snprintf(out, (size_t)cap,
+           "sealed %lld taken %lld refused %lld forged %lld replayed %lld stale %lld truncated %lld "
+           "unauthenticated %lld senders %lld",
+           (long long)a->sealed, (long long)a->taken, (long long)a->refused_total,
+           (long long)r[-PCC_AUTH_ERR_TAG], (long long)r[-PCC_AUTH_ERR_REPLAY], (long long)r[-PCC_AUTH_ERR_STALE],
+           (long long)r[-PCC_AUTH_ERR_SHORT], (long long)r[-PCC_AUTH_ERR_MISSING], (long long)r[-PCC_AUTH_ERR_SENDERS]);
+  return out;
 }
 
 const char *pcc_msg_auth_strerror(int err) {

@@ -63,6 +63,7 @@ typedef struct {
   pcc_auth_peer_t peers[PCC_AUTH_MAX_SENDERS];
   int64_t sealed, taken;
   int64_t refused[PCC_AUTH_N_ERR]; /* by -pcc_auth_err_t */
+  int64_t refused_total;           /* their sum (a runtime's status may point here) */
 } pcc_msg_auth_t;
 
 /* sender 0: a random id. window_us > 0. Returns PCC_AUTH_OK or PCC_AUTH_ERR_ARG (also when
@@ -78,8 +79,14 @@ int pcc_msg_auth_seal(pcc_msg_auth_t *a, const char *channel, const void *payloa
  * a negative pcc_auth_err_t, counted in refused[]. */
 int pcc_msg_auth_open(pcc_msg_auth_t *a, const char *channel, const void *buf, int len, int64_t now_us);
 
-/* Sum of refused[]. */
-int64_t pcc_msg_auth_refused(const pcc_msg_auth_t *a);
+/* pcc_msg_auth_init with the key of a pcc-hmac-sha256 key file (pcc_key_file.h); the key is
+ * wiped from the stack. PCC_KEY_OK, or a negative pcc_key_err_t with one line in why
+ * (PCC_KEY_ERR_ARG also when libsodium cannot start). */
+int pcc_msg_auth_init_file(pcc_msg_auth_t *a, const char *path, int64_t window_us, char *why, int cap);
+
+/* The counts as "sealed N taken N refused N forged N replayed N stale N truncated N
+ * unauthenticated N senders N" (the end lines of pcc-rt and pcc-sim). Returns out. */
+char *pcc_msg_auth_counts(const pcc_msg_auth_t *a, char *out, int cap);
 
 /* Short name of a result ("forged", "replayed", ...). */
 const char *pcc_msg_auth_strerror(int err);

@@ -5,14 +5,10 @@
 #include <string.h>
 
 #include "pcc_channels.h"
-#include "pcc_plan_knot_t.h"
 #include "pcc_plan_signature_t.h"
+#include "pcc_plan_store.h"
 
 static const char kDomain[] = "pcc-plan-signature-1";
-
-/* Encoded pcc.plan_knot_t: fingerprint (8), index (8), s (8), n_v (2), v (8 n_v), n_next (1),
- * next (n_next), crc32 (4). */
-enum { KNOT_HEAD = 26 };
 
 void pcc_plan_knot_hash(const void *knot, int len, uint8_t out[PCC_PLAN_HASH_LEN]) {
   crypto_hash_sha256(out, (const uint8_t *)knot, len > 0 ? (unsigned long long)len : 0u);
@@ -87,25 +83,22 @@ static int take_signature(pcc_plan_verify_t *v, const void *buf, int len) {
 }
 
 static int take_knot(pcc_plan_verify_t *v, const void *buf, int len) {
-  const uint8_t *b = (const uint8_t *)buf;
-  if (len < KNOT_HEAD + 1) return refuse(v, "plan: a knot too short to carry its chain hash");
-  const int n_v = ((int)b[24] << 8) | (int)b[25];
-  const int at = KNOT_HEAD + 8 * n_v;
-  if (at + 1 > len || b[at] != PCC_PLAN_HASH_LEN || at + 1 + PCC_PLAN_HASH_LEN + 4 != len) {
+  const uint8_t *next = pcc_plan_knot_next(buf, len);
+  if (next == 0) {
     char why[PCC_PLAN_SIGN_WHY_LEN];
     snprintf(why, sizeof why, "plan: knot %lld carries no chain hash (not from pcc-plan --sign)",
              (long long)v->knots);
     return refuse(v, why);
   }
   uint8_t h[PCC_PLAN_HASH_LEN];
-  pcc_plan_knot_hash(b, len, h);
+  pcc_plan_knot_hash(buf, len, h);
   if (sodium_memcmp(h, v->expect, PCC_PLAN_HASH_LEN) != 0) {
     char why[PCC_PLAN_SIGN_WHY_LEN];
     snprintf(why, sizeof why, "plan: knot %lld is not the signed one (changed, reordered or forged)",
              (long long)v->knots);
     return refuse(v, why);
   }
-  memcpy(v->expect, b + at + 1, PCC_PLAN_HASH_LEN);
+  memcpy(v->expect, next, PCC_PLAN_HASH_LEN);
   v->knots++;
   return PCC_VERIFY_PASS;
 }

@@ -205,6 +205,15 @@ int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const d
   return len;
 }
 
+const uint8_t *pcc_plan_knot_next(const void *buf, int len) {
+  const uint8_t *b = (const uint8_t *)buf;
+  if (b == 0 || len < KNOT_FIXED_BYTES) return 0;
+  const int n_v = ((int)b[24] << 8) | (int)b[25];
+  const int at = 26 + 8 * n_v;
+  if (len != KNOT_FIXED_BYTES + 8 * n_v + (int)PCC_PLAN_NEXT_LEN || b[at] != PCC_PLAN_NEXT_LEN) return 0;
+  return b + at + 1;
+}
+
 static double *slot(const pcc_plan_store_t *st, int64_t i) {
   return st->pool + (size_t)(i % st->capacity) * (size_t)st->stride;
 }

@@ -101,6 +101,10 @@ void pcc_plan_store_release(pcc_plan_store_t *st, int64_t i);
 int pcc_plan_knot_encode(uint8_t *buf, int cap, int64_t index, double s, const double *v, int n_v,
                          const uint8_t *next);
 
+/* The PCC_PLAN_NEXT_LEN bytes of next in an encoded knot, or NULL when buf is not a knot of
+ * that layout (length, n_v and n_next disagree, or n_next is 0). */
+const uint8_t *pcc_plan_knot_next(const void *buf, int len);
+
 /* Knot i's packed values, NULL unless it is held. */
 const double *pcc_plan_store_knot_at(const pcc_plan_store_t *st, int64_t i);
 

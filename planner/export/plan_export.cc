@@ -166,13 +166,19 @@ void Refine(const KnotMaker& maker, const KnotBudget& budget, KnotMap* knots) {
   }
 }
 
-// pcc.plan_knot_t with its own CRC, by the runtime's writer of the wire format.
-std::vector<uint8_t> EncodeKnot(long index, double s, const Knot& k) {
+// A knot's values as pcc.plan_knot_t packs them.
+std::vector<double> KnotValues(const Knot& k) {
   std::vector<double> v;
   for (const VectorXd* part : {&k.q, &k.q_s, &k.q_ss, &k.x, &k.x_s, &k.x_ss}) v.insert(v.end(), part->data(), part->data() + part->size());
-  std::vector<uint8_t> buf(31 + 8 * v.size());
+  return v;
+}
+
+// pcc.plan_knot_t with its own CRC (and, signed, the hash of the next knot), by the runtime's
+// writer of the wire format.
+std::vector<uint8_t> EncodeKnot(long index, double s, const std::vector<double>& v, const uint8_t* next = nullptr) {
+  std::vector<uint8_t> buf(31 + 8 * v.size() + (next != nullptr ? PCC_PLAN_NEXT_LEN : 0));
   const int len = pcc_plan_knot_encode(buf.data(), static_cast<int>(buf.size()), index, s, v.data(), static_cast<int>(v.size()),
-                                       nullptr);
+                                       next);
   if (len != static_cast<int>(buf.size())) throw std::logic_error("plan export: knot encoding refused");
   return buf;
 }
@@ -236,34 +242,32 @@ void CheckRates(const Model& model, VelocitySolver* solver, const ExecutionSpec&
 struct Encoded {
   pcc_plan_header_t header{};
   std::vector<uint8_t> header_bytes;
+  std::vector<double> s;                  // knot i's path coordinate
+  std::vector<std::vector<double>> v;     // and values
   std::vector<std::vector<uint8_t>> knots;
   std::vector<int64_t> utimes;
 };
 
-// Signs the plan (pcc_plan_sign.h): each knot re-encoded, last to first, with the hash of the
-// one after it; the header's CRC over the knots follows; the signature covers the header and the
-// chain's head. The signed plan is read back through the verifier and the store. Returns the
-// encoded pcc.plan_signature_t.
-std::vector<uint8_t> SignPlan(const std::array<uint8_t, 32>& seed, const Model& model, int64_t dt_us, Encoded* enc,
-                              std::string* signer) {
-  const int n_v = 3 * (enc->header.n_q + enc->header.m_x);
-  uint8_t next[PCC_PLAN_HASH_LEN] = {};
-  for (size_t i = enc->knots.size(); i-- > 0;) {
-    std::vector<uint8_t>& k = enc->knots[i];
-    const size_t at = 26 + 8 * static_cast<size_t>(n_v);
-    if (k.size() != at + 5) throw std::logic_error("plan export: unexpected knot layout");
-    k.resize(at + 1 + PCC_PLAN_NEXT_LEN + 4);
-    k[at] = PCC_PLAN_NEXT_LEN;
-    std::memcpy(&k[at + 1], next, PCC_PLAN_NEXT_LEN);
-    const uint32_t crc = pcc_crc32_update(0, k.data(), k.size() - 4);
-    for (int b = 0; b < 4; ++b) k[k.size() - 4 + b] = static_cast<uint8_t>(crc >> (24 - 8 * b));
-    pcc_plan_knot_hash(k.data(), static_cast<int>(k.size()), next);
-  }
+// The header's CRC over the encoded knots, and the header encoded.
+void EncodeHeader(Encoded* enc) {
   uint32_t crc = 0;
   for (const auto& k : enc->knots) crc = pcc_crc32_update(crc, k.data(), k.size());
   enc->header.knots_crc32 = static_cast<int32_t>(crc);
   enc->header_bytes.resize(pcc_plan_header_t_encoded_size(&enc->header));
   pcc_plan_header_t_encode(enc->header_bytes.data(), 0, static_cast<int>(enc->header_bytes.size()), &enc->header);
+}
+
+// Signs the plan (pcc_plan_sign.h): each knot encoded again, last to first, with the hash of the
+// one after it; the header's CRC over the knots follows; the signature covers the header and the
+// chain's head, and is checked with the runtime's verifier. Returns the encoded
+// pcc.plan_signature_t.
+std::vector<uint8_t> SignPlan(const std::array<uint8_t, 32>& seed, Encoded* enc, std::string* signer) {
+  uint8_t next[PCC_PLAN_HASH_LEN] = {};
+  for (size_t i = enc->knots.size(); i-- > 0;) {
+    enc->knots[i] = EncodeKnot(static_cast<long>(i), enc->s[i], enc->v[i], next);
+    pcc_plan_knot_hash(enc->knots[i].data(), static_cast<int>(enc->knots[i].size()), next);
+  }
+  EncodeHeader(enc);
   pcc_plan_signature_t sig{};
   if (pcc_plan_sign(seed.data(), enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size()), next,
                     sig.public_key, sig.signature) != 0) {
@@ -276,21 +280,14 @@ std::vector<uint8_t> SignPlan(const std::array<uint8_t, 32>& seed, const Model& 
   // read back as pcc-rt --trust-key reads it
   pcc_plan_verify_t v;
   const uint8_t(*keys)[PCC_KEY_LEN] = &sig.public_key;
-  std::vector<double> pool(enc->knots.size() * static_cast<size_t>(1 + n_v));
-  pcc_plan_store_t st;
-  pcc_plan_store_init(&st, &model.arm(), model.arm_name().c_str(), model.m_p(), dt_us, pool.data(), pool.size());
   bool ok = pcc_plan_verify_init(&v, keys, 1) == 0 &&
             pcc_plan_verify_frame(&v, PCC_CH_PLAN_HEADER, enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size())) == PCC_VERIFY_PASS &&
-            pcc_plan_store_header(&st, enc->header_bytes.data(), static_cast<int>(enc->header_bytes.size())) == PCC_RT_OK &&
             pcc_plan_verify_frame(&v, PCC_CH_PLAN_SIGNATURE, out.data(), static_cast<int>(out.size())) == PCC_VERIFY_TAKEN;
   for (size_t i = 0; ok && i < enc->knots.size(); ++i) {
     const auto& k = enc->knots[i];
-    ok = pcc_plan_verify_frame(&v, PCC_CH_PLAN_KNOT, k.data(), static_cast<int>(k.size())) == PCC_VERIFY_PASS &&
-         pcc_plan_store_knot(&st, k.data(), static_cast<int>(k.size())) == PCC_RT_OK;
+    ok = pcc_plan_verify_frame(&v, PCC_CH_PLAN_KNOT, k.data(), static_cast<int>(k.size())) == PCC_VERIFY_PASS;
   }
-  if (!ok || pcc_plan_store_finish(&st) != PCC_RT_OK) {
-    throw std::logic_error(std::string("plan export: the signed plan is refused: ") + v.why + st.why);
-  }
+  if (!ok) throw std::logic_error(std::string("plan export: the signed plan is refused: ") + v.why);
   static const char kHex[] = "0123456789abcdef";
   signer->clear();
   for (uint8_t b : sig.public_key) {
@@ -406,17 +403,17 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   Encoded enc;
   for (int round = 0;; ++round) {
     enc = Encoded();
-    std::vector<double> knot_s;
     for (int j = 0; j < passes; ++j) {
       for (auto it = knots.begin(); it != knots.end(); ++it) {
         if (j > 0 && it == knots.begin()) continue;  // shared with the end of the pass before
         Knot k = it->second;
         k.q += j * winding;
-        knot_s.push_back(j + it->first);
-        enc.knots.push_back(EncodeKnot(static_cast<long>(enc.knots.size()), knot_s.back(), k));
+        enc.s.push_back(j + it->first);
+        enc.v.push_back(KnotValues(k));
+        enc.knots.push_back(EncodeKnot(static_cast<long>(enc.knots.size()), enc.s.back(), enc.v.back()));
         // published when the player reaches the knot before it (a stream's pace)
-        const size_t i = knot_s.size() - 1;
-        enc.utimes.push_back(i < 1 ? 0 : std::llround(PlanTimeAt(law, knot_s[i - 1]) * 1e6));
+        const size_t i = enc.s.size() - 1;
+        enc.utimes.push_back(i < 1 ? 0 : std::llround(PlanTimeAt(law, enc.s[i - 1]) * 1e6));
       }
     }
     pcc_plan_header_t& h = enc.header;
@@ -440,16 +437,12 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
     h.duration_s = law.total_s;
     h.cost = result.cost;
     h.homotopy_class = homotopy_class;
-    uint32_t crc = 0;
-    for (const auto& k : enc.knots) crc = pcc_crc32_update(crc, k.data(), k.size());
-    h.knots_crc32 = static_cast<int32_t>(crc);
+    EncodeHeader(&enc);
 
     // read back
     pool.assign(enc.knots.size() * (1 + 3 * (n + m)), 0.0);
     pcc_plan_store_t st;
     pcc_plan_store_init(&st, &arm, model.arm_name().c_str(), model.m_p(), info.dt_us, pool.data(), pool.size());
-    enc.header_bytes.resize(pcc_plan_header_t_encoded_size(&h));
-    pcc_plan_header_t_encode(enc.header_bytes.data(), 0, static_cast<int>(enc.header_bytes.size()), &h);
     int err = pcc_plan_store_header(&st, enc.header_bytes.data(), static_cast<int>(enc.header_bytes.size()));
     for (size_t i = 0; i < enc.knots.size() && err == PCC_RT_OK; ++i) {
       err = pcc_plan_store_knot(&st, enc.knots[i].data(), static_cast<int>(enc.knots[i].size()));
@@ -502,10 +495,9 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
   enc.header.interp_position = info.interp_position;
   enc.header.interp_compliance = info.interp_compliance;
   enc.header.interp_joint = info.interp_joint;
-  enc.header_bytes.resize(pcc_plan_header_t_encoded_size(&enc.header));
-  pcc_plan_header_t_encode(enc.header_bytes.data(), 0, static_cast<int>(enc.header_bytes.size()), &enc.header);
+  EncodeHeader(&enc);
   std::vector<uint8_t> signature;
-  if (options.sign) signature = SignPlan(options.sign_seed, model, info.dt_us, &enc, &info.signer);
+  if (options.sign) signature = SignPlan(options.sign_seed, &enc, &info.signer);
   info.knot_count = static_cast<long>(enc.knots.size());
   info.knots_crc32 = static_cast<uint32_t>(enc.header.knots_crc32);
 

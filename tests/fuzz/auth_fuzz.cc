@@ -98,11 +98,11 @@ void Messages(FuzzedDataProvider& in) {
     } else {  // raw bytes
       b = in.ConsumeBytes<uint8_t>(in.ConsumeIntegralInRange(0, 400));
     }
-    const int64_t refused_before = pcc_msg_auth_refused(&rx), taken_before = rx.taken;
+    const int64_t refused_before = rx.refused_total, taken_before = rx.taken;
     const int r = pcc_msg_auth_open(&rx, channel.c_str(), b.data(), static_cast<int>(b.size()), now);
     ++calls;
     FUZZ_CHECK(r >= PCC_AUTH_ERR_SENDERS);
-    FUZZ_CHECK(pcc_msg_auth_refused(&rx) + rx.taken == refused_before + taken_before + 1);
+    FUZZ_CHECK(rx.refused_total + rx.taken == refused_before + taken_before + 1);
     FUZZ_CHECK((r >= 0) == (rx.taken == taken_before + 1));
     latest = std::max(latest, now);
     if (resent != nullptr && channel == resent->channel && !taken.count({resent->sender, resent->seq}) &&

@@ -40,7 +40,7 @@ TEST(MsgAuth, SealedMessageOpensToItsPayload) {
   EXPECT_EQ(std::vector<uint8_t>(b.begin(), b.begin() + 10), kMsg);  // payload unchanged
   EXPECT_EQ(p.Open("PCC_JOINT_STATE", b, kNow + 100), 10);
   EXPECT_EQ(p.rx.taken, 1);
-  EXPECT_EQ(pcc_msg_auth_refused(&p.rx), 0);
+  EXPECT_EQ(p.rx.refused_total, 0);
 }
 
 TEST(MsgAuth, EveryFlippedBitIsRefusedAsForgedOrWorse) {

@@ -25,9 +25,7 @@ static void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *user
   if (sl->verify != 0) {
     const int r = pcc_plan_verify_frame(sl->verify, channel, rbuf->data, (int)rbuf->data_size);
     if (r == PCC_VERIFY_ERR) {
-      const char *why = sl->verify->why;
-      if (strncmp(why, "plan: ", 6) == 0) why += 6;
-      (void)pcc_plan_stream_refuse(sl->ps, PCC_RT_ERR_AUTH, why);
+      (void)pcc_plan_stream_refuse(sl->ps, PCC_RT_ERR_AUTH, sl->verify->why);
       return;
     }
     if (r == PCC_VERIFY_TAKEN) return;

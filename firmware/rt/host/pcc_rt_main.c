@@ -389,18 +389,13 @@ static int configure(const options_t *o) {
 /* --auth-key and --trust-key into g_auth and g_verify; RUN, or 2 with one line. */
 static int load_keys(const options_t *o) {
   char why[PCC_KEY_WHY_LEN];
-  if (o->auth_key_path) {
-    uint8_t key[PCC_KEY_LEN];
-    if (pcc_key_file_read(o->auth_key_path, PCC_KEY_HMAC, key, why, (int)sizeof why) != PCC_KEY_OK) {
-      fprintf(stderr, "pcc-rt: --auth-key: %s\n", why);
-      return 2;
-    }
-    const int err = pcc_msg_auth_init(&g_auth, key, 0, (int64_t)llround(o->auth_window * 1e6));
-    memset(key, 0, sizeof key);
-    if (err != PCC_AUTH_OK) {
-      fprintf(stderr, "pcc-rt: --auth-key: cannot start the MAC (libsodium)\n");
-      return 1;
-    }
+  const int err = o->auth_key_path ? pcc_msg_auth_init_file(&g_auth, o->auth_key_path,
+                                                             (int64_t)llround(o->auth_window * 1e6), why,
+                                                             (int)sizeof why)
+                                    : PCC_KEY_OK;
+  if (err != PCC_KEY_OK) {
+    fprintf(stderr, "pcc-rt: --auth-key: %s\n", why);
+    return err == PCC_KEY_ERR_ARG ? 1 : 2; /* ARG: libsodium did not start */
   }
   if (o->n_trust > 0) {
     uint8_t keys[PCC_PLAN_MAX_TRUSTED][PCC_KEY_LEN];
@@ -568,15 +563,13 @@ static int init_runtime(const options_t *o, int64_t dt_us, const char *plan_name
     fprintf(stderr, "pcc-rt: %s: runtime.input_limits: every bound must be > 0\n", o->arm_path);
     return 2;
   }
-  if (o->auth_key_path) g_rt.auth_refused = o->can_iface ? &g_can.stats.auth_refused : &g_lcm.auth_refused;
+  if (o->auth_key_path) g_rt.auth_refused = o->can_iface ? &g_can.stats.auth_refused : &g_auth.refused_total;
   if (o->n_offset) {
     /* as if a pcc.task_offset_t had arrived before the first tick (within the same bound); a
      * later one replaces it */
-    double norm = 0.0;
-    for (int i = 0; i < o->n_offset; ++i) norm += o->offset[i] * o->offset[i];
-    if (!(sqrt(norm) <= g_cfg.limits.offset_position)) {
-      fprintf(stderr, "pcc-rt: --task-offset: |offset| %.6g exceeds runtime.input_limits.offset_position %.6g\n",
-              sqrt(norm), g_cfg.limits.offset_position);
+    if (!pcc_input_limits_offset_ok(&g_cfg.limits, o->n_offset, o->n_offset, o->offset, o->offset, o->offset, 1)) {
+      fprintf(stderr, "pcc-rt: --task-offset: larger than runtime.input_limits.offset_position %.6g\n",
+              g_cfg.limits.offset_position);
       return 2;
     }
     g_rt.have_offset = 1;
@@ -757,12 +750,8 @@ static void report(const loop_stats_t *s) {
 
 /* With --auth-key on LCM: what authentication took and refused, by reason. */
 static void report_auth(void) {
-  const int64_t *r = g_auth.refused;
-  printf("pcc-rt: auth sealed %lld taken %lld refused %lld forged %lld replayed %lld stale %lld truncated %lld "
-         "unauthenticated %lld senders %lld\n",
-         (long long)g_auth.sealed, (long long)g_auth.taken, (long long)pcc_msg_auth_refused(&g_auth),
-         (long long)r[-PCC_AUTH_ERR_TAG], (long long)r[-PCC_AUTH_ERR_REPLAY], (long long)r[-PCC_AUTH_ERR_STALE],
-         (long long)r[-PCC_AUTH_ERR_SHORT], (long long)r[-PCC_AUTH_ERR_MISSING], (long long)r[-PCC_AUTH_ERR_SENDERS]);
+  char counts[256];
+  printf("pcc-rt: auth %s\n", pcc_msg_auth_counts(&g_auth, counts, (int)sizeof counts));
 }
 
 int main(int argc, char **argv) {

@@ -7,10 +7,7 @@ static void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *user
   int len = (int)rbuf->data_size;
   if (t->auth != 0) {
     len = pcc_msg_auth_open(t->auth, channel, rbuf->data, len, pcc_msg_auth_now_us());
-    if (len < 0) {
-      t->auth_refused++;
-      return;
-    }
+    if (len < 0) return; /* counted in t->auth */
   }
   t->delivered++;
   if (t->deliver) t->deliver(t->user, channel, rbuf->data, len);

@@ -21,7 +21,6 @@ typedef struct {
   void *user;
   int delivered;
   pcc_msg_auth_t *auth;  /* NULL: plain LCM */
-  int64_t auth_refused;  /* frames refused by auth (pcc_runtime_t.auth_refused may point here) */
   uint8_t sealed[PCC_TRANSPORT_MAX_FRAME + PCC_AUTH_TRAILER_LEN];
 } pcc_transport_lcm_t;
 extern const pcc_transport_ops_t pcc_transport_lcm_ops;

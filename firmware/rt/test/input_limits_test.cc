@@ -100,10 +100,7 @@ struct Limited : LoopRuntime {
     o.seq = ++offset_seq;
     o.n_x = dx.empty() ? 0 : rt.tick.m;
     for (size_t i = 0; i < dx.size(); ++i) o.dx[i] = dx[i];
-    uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
-    const int len = pcc_task_offset_t_encode(buf, 0, sizeof buf, &o);
-    ASSERT_GT(len, 0);
-    ASSERT_EQ(pcc_loop_inject(&loop, PCC_CH_TASK_OFFSET, buf, len), PCC_RT_OK);
+    Inject(PCC_CH_TASK_OFFSET, o, pcc_task_offset_t_encode);
   }
   pcc_rt_status_t Status() {
     pcc_rt_status_t st{};
@@ -185,14 +182,7 @@ TEST(RuntimeLimits, AJumpingOrOutOfRangeStateIsNotFresh) {
   ASSERT_EQ(r.Run(20, true), PCC_SUP_RUN);
   const int64_t received = r.rt.states_received;
   for (int k = 0; k < 30; ++k) {
-    pcc_joint_state_t s{};
-    s.seq = ++r.seq;
-    s.n_q = r.rt.tick.n;
-    for (int i = 0; i < r.rt.tick.n; ++i) s.q[i] = r.rt.tick.q_cmd[i];
-    s.q[0] += 2.0;  // 2 rad from the last state: more than 50 rad/s allows over 30 ticks
-    uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
-    const int len = pcc_joint_state_t_encode(buf, 0, sizeof buf, &s);
-    ASSERT_EQ(pcc_loop_inject(&r.loop, PCC_CH_JOINT_STATE, buf, len), PCC_RT_OK);
+    r.SendState(0.0, -1, 2.0);  // 2 rad from the last state: more than 50 rad/s allows over 30 ticks
     pcc_runtime_process(&r.rt, 1000);
   }
   EXPECT_EQ(r.rt.states_refused, 30);

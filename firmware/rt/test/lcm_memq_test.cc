@@ -103,7 +103,7 @@ TEST(LcmTransport, ForgedStatesAreSilenceAndHoldAfterTheWatchdog) {
   pcc_sup_cfg_default(&sup);
   pcc_runtime_t rt;
   ASSERT_EQ(pcc_runtime_init(&rt, &fx.player, &fx.cfg.tick, &sup, &pcc_transport_lcm_ops, &lcm), PCC_RT_OK);
-  rt.auth_refused = &lcm.auth_refused;
+  rt.auth_refused = &rt_auth.refused_total;
   int64_t seq = 0;
   std::vector<uint8_t> last_genuine;
   auto state = [&](pcc_msg_auth_t* a) {
@@ -137,7 +137,7 @@ TEST(LcmTransport, ForgedStatesAreSilenceAndHoldAfterTheWatchdog) {
   EXPECT_EQ(rt.sup.reason, PCC_SUP_REASON_STALE);
   EXPECT_EQ(rt.bad_frames, 0);
   EXPECT_EQ(rt.states_received, 50);
-  EXPECT_EQ(lcm.auth_refused, 3 * ticks);
+  EXPECT_EQ(rt_auth.refused_total, 3 * ticks);
   EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_TAG], ticks);
   EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_MISSING], ticks);
   EXPECT_EQ(rt_auth.refused[-PCC_AUTH_ERR_REPLAY], ticks);

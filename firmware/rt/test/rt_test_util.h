@@ -65,16 +65,23 @@ struct LoopRuntime : RtFixture {
     return pcc_runtime_init(&rt, &player, &cfg.tick, &sup, &pcc_transport_loop_ops, &loop) ==
            PCC_RT_OK;
   }
-  void SendState(double nan_at = 0.0, int64_t seq_override = -1) {
+  // msg encoded and handed to the next poll on channel
+  template <typename T, typename Encode>
+  void Inject(const char* channel, const T& msg, Encode encode) {
+    uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
+    const int len = encode(buf, 0, sizeof buf, &msg);
+    ASSERT_GT(len, 0);
+    ASSERT_EQ(pcc_loop_inject(&loop, channel, buf, len), PCC_RT_OK);
+  }
+  // The state at the command (q = q_cmd), first q_p + dq0; NaN in q[1] with nan_at != 0.
+  void SendState(double nan_at = 0.0, int64_t seq_override = -1, double dq0 = 0.0) {
     pcc_joint_state_t s{};
     s.seq = seq_override >= 0 ? seq_override : ++seq;
     s.n_q = rt.tick.n;
     for (int i = 0; i < rt.tick.n; ++i) s.q[i] = rt.tick.q_cmd[i];
+    s.q[0] += dq0;
     if (nan_at != 0.0) s.q[1] = NAN;
-    uint8_t buf[PCC_TRANSPORT_MAX_FRAME];
-    const int len = pcc_joint_state_t_encode(buf, 0, sizeof buf, &s);
-    ASSERT_GT(len, 0);
-    ASSERT_EQ(pcc_loop_inject(&loop, PCC_CH_JOINT_STATE, buf, len), PCC_RT_OK);
+    Inject(PCC_CH_JOINT_STATE, s, pcc_joint_state_t_encode);
   }
   pcc_actuator_cmd_t LastCommand() {
     pcc_actuator_cmd_t c{};
