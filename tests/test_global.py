@@ -139,15 +139,17 @@ def test_crank_gamma2_global_over_the_roadmap(tmp_path):
     assert r["cost"] == min(o["cost"] for o in opt)
     assert r["best_route"] == opt[0]["route"]
     assert 0 <= r["best_class"] < 5 and r["plan"]["knots"] > 0
-    # every class is deformed, culled by its lower bound or reported as failed
+    # every class is deformed, culled by its lower bound or reported as failed; certified: none failed
     assert len(opt) + len(r["culled_routes"]) + len(r["failed_routes"]) == 5
-    assert r["promising_classes"] == len(opt) + len(r["failed_routes"])  # promising ones only are deformed
+    assert r["certified"] is True and r["best_bound_gap"] == 0 and not r["failed_routes"]
+    assert r["classes_deformed"] == len(opt) and r["classes_culled_by_bound"] == len(r["culled_routes"])
+    assert r["promising_classes"] <= len(opt)
     assert r["upper_bound"] >= r["cost"]
     # the lower bound of a class (sum of sub-task optima) never exceeds its locally optimal cost
     for o in opt:
         assert o["lower_bound"] <= o["cost"] * (1 + BOUND_TOL)
     for o in r["culled_routes"]:
-        assert o["lower_bound"] > r["upper_bound"] * (1 + BOUND_TOL)
+        assert o["lower_bound"] > r["cost"] * (1 + BOUND_TOL)
 
 
 def test_crank_gamma2_global_deforms_every_class(tmp_path):
@@ -155,12 +157,18 @@ def test_crank_gamma2_global_deforms_every_class(tmp_path):
     rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--all-classes", "--summary", s)
     assert rc == 0, err
     r = json.loads(s.read_text())
-    # all five cyclic classes (Table 4.1) reach a locally optimal path; culling changes nothing
+    # all five cyclic classes (Table 4.1) reach a locally optimal path: the exhaustive best is
+    # the certified run's (which deforms one class and culls four)
     assert len(r["locally_optimal"]) == 5 and not r["culled_routes"] and not r["failed_routes"]
     assert r["cost"] == pytest.approx(7.90, rel=0.01)
     for o in r["locally_optimal"]:
         assert o["lower_bound"] <= o["cost"] * (1 + BOUND_TOL)
-        assert o["promising"] == (o["lower_bound"] <= r["upper_bound"] * (1 + BOUND_TOL))
+        assert o["promising"] == (o["lower_bound"] <= r["cost"] * (1 + BOUND_TOL))
+    rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--summary", tmp_path / "c.json")
+    assert rc == 0, err
+    c = json.loads((tmp_path / "c.json").read_text())
+    assert c["certified"] is True and c["classes_deformed"] < 5 and c["classes_culled_by_bound"] >= 1
+    assert c["cost"] == pytest.approx(r["cost"], rel=1e-9)
 
 
 def test_crank_gamma10_global_over_the_roadmap(tmp_path):
@@ -172,6 +180,7 @@ def test_crank_gamma10_global_over_the_roadmap(tmp_path):
     assert r["cost"] == pytest.approx(32.23, rel=0.01)
     check_periodic_csv(c, r["cost"])
     assert 1 <= r["promising_classes"] < r["homotopy_classes"]
+    assert r["certified"] is True and r["classes_deformed"] + r["classes_culled_by_bound"] == 30
     for o in r["locally_optimal"]:
         assert o["lower_bound"] <= o["cost"] * (1 + BOUND_TOL)
 

@@ -87,7 +87,8 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 r = {k: s.get(k) for k in ('wall_time_s', 'cost', 'criterion', 'criterion_cost', 'starts', 'dor', 'routes',
                            'cyclic_routes', 'homotopy_classes',
-                           'promising_classes', 'deformed_classes', 'global_wall_time_s', 'status')}
+                           'promising_classes', 'deformed_classes', 'global_wall_time_s', 'status',
+                           'certified', 'classes_deformed', 'classes_culled_by_bound', 'best_bound_gap')}
 if 'multistart' in s:
     r['multistart'] = {k: s['multistart'].get(k) for k in ('starts', 'cost', 'wall_time_s')}
 print(json.dumps(r))" "$OUT/$mode$g.json"), "
@@ -117,7 +118,7 @@ r = {"auth_per_tick": json.loads(ja),
 # wall-time budgets of the global planner on this 2-core machine (the acceptance)
 budget = {"global_crank_3r_gamma2": 60.0, "global_crank_3r_gamma10": 180.0,
           "optimize_planar_4r_particle_optimize": 60.0, "optimize_planar_4r_particle": 60.0,
-          "global_planar_5r_general": 120.0}
+          "global_planar_5r_general": 120.0, "global_rik_3r_12crossings": 120.0}
 
 
 def planner_time(v):  # the global planner's own time where a multistart ran beside it
@@ -127,6 +128,14 @@ def planner_time(v):  # the global planner's own time where a multistart ran bes
 r["global_budget_s"] = budget
 r["global_within_budget"] = {k: bool(planner_time(r["crank"].get(k, {})) is not None and
                                      planner_time(r["crank"][k]) <= b) for k, b in budget.items()}
+# the certified optima (every class deformed or culled by its bound) and their expected costs
+expected = {"global_crank_3r_gamma2": 7.905, "global_crank_3r_gamma10": 32.23, "global_rik_3r_12crossings": 9.45617}
+r["global_certified"] = {k: bool(r["crank"].get(k, {}).get("certified")) for k in expected}
+r["global_expected_cost"] = {k: bool(r["crank"].get(k, {}).get("cost") is not None and
+                                     abs(r["crank"][k]["cost"] - c) <= 1e-3 * c) for k, c in expected.items()}
+g12 = r["crank"].get("global_rik_3r_12crossings", {})
+if g12.get("cost") is not None and g12.get("multistart", {}).get("cost") is not None:
+    r["global_rik_3r_12crossings_not_above_multistart"] = bool(g12["cost"] <= g12["multistart"]["cost"] + 1e-9)
 g5 = r["crank"].get("global_planar_5r_general", {})
 if g5.get("cost") is not None and g5.get("multistart", {}).get("cost") is not None:
     r["global_planar_5r_general_not_above_multistart"] = bool(g5["cost"] <= g5["multistart"]["cost"] + 1e-9)
@@ -167,6 +176,11 @@ for k, v in r["crank"].items():
         m = v["multistart"]
         extra += (f"; bb-algorithm {v['global_wall_time_s']:.1f} s, {v['deformed_classes']} classes deformed;"
                   f" {m['starts']}-start multistart {m['cost']:.6f} in {m['wall_time_s']:.1f} s")
+    if v.get("certified") is not None:
+        extra += (f"; {'certified' if v['certified'] else 'NOT certified'}: {v['classes_deformed']} classes deformed,"
+                  f" {v['classes_culled_by_bound']} culled by the bound")
+        if k in expected:
+            extra += f", cost {'as expected' if r['global_expected_cost'][k] else 'UNEXPECTED'} ({expected[k]})"
     if k in budget:
         extra += f" (budget {budget[k]:.0f} s: {'ok' if r['global_within_budget'][k] else 'OVER'})"
     print(f"  {k:34s} {v['status']}, {v['wall_time_s']:.3f} s{extra}")

@@ -59,9 +59,11 @@ options:
                         T and C self-motions (sec. 4.4), or `traced`: slices of traced
                         self-motions, no chart (the only construction for other arms);
                         global --nodes traced: the bb-algorithm over that roadmap on a 3R-VSA task
-  --max-routes N        global: consider at most N routes (3R-VSA) / deform at most N classes
-                        (kinematic-only) (default 2000)
-  --all-classes         global: deform every class, also those the bounds cull (for comparison)
+  --max-routes N        global: consider at most N routes (3R-VSA, traced) / deform at most N
+                        classes (kinematic-only); an opt-out of the certificate: by default every
+                        class is deformed or culled by its bound (summary: certified)
+  --all-classes         global: deform every class, also those the bounds cull (for comparison;
+                        kinematic-only tasks of at most 100000 classes)
   --compare-starts N    global (kinematic-only tasks, arms without the chart): also run an N-start
                         multistart and report its best cost and time beside the global one
   --starts N            multistart, optimize: number of start configurations (default 24)

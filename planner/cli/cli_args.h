@@ -20,7 +20,7 @@ struct Args {
   std::optional<double> psi;
   std::optional<std::string> elbow;
   int starts = 24;
-  int max_routes = 2000;
+  int max_routes = 0;  // 0: no limit (the global result is certified only then)
   int compare_starts = 0;
   bool all_classes = false;
   std::string nodes = "sweep";  // roadmap: sweep | boundary-edges

@@ -3,10 +3,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "global/global_rik3r.h"
 #include "global/multistart.h"
+#include "model/errors.h"
 
 namespace pcc {
 namespace {
@@ -27,11 +29,26 @@ void Progress(const char* what, int done, int total) {
 
 }  // namespace
 
+void NoteCertificate(bool certified, uint64_t deformed, uint64_t culled, double gap, nlohmann::json* j) {
+  (*j)["certified"] = certified;
+  (*j)["classes_deformed"] = deformed;
+  (*j)["classes_culled_by_bound"] = culled;
+  (*j)["best_bound_gap"] = std::isfinite(gap) ? nlohmann::json(gap) : nlohmann::json(nullptr);
+}
+
 void RunGlobalRik(const Args& args, const TaskSpec& spec, const Model& model, const VectorXd& q0,
                   PathResult* path, InitialResult* init, nlohmann::json* extra) {
   auto t0 = std::chrono::steady_clock::now();
   RikGlobalOptions opt;
   opt.max_deformed = args.max_routes;
+  opt.cull = !args.all_classes;
+  if (args.all_classes) {
+    const uint64_t n = RikClassCount(model, *spec.path, BuildRikRoadmap3R(model, *spec.path));
+    if (n > kMaxAllClasses) {
+      throw InputError("--all-classes: the task has " + std::to_string(n) + " homotopy classes, expected at most " +
+                       std::to_string(kMaxAllClasses) + " to deform them all");
+    }
+  }
   const RikGlobalResult g = PlanGlobalRik3R(model, spec, opt, [](const std::string& what, int done, int total) {
     Progress(what.c_str(), done, total);
   });
@@ -46,11 +63,18 @@ void RunGlobalRik(const Args& args, const TaskSpec& spec, const Model& model, co
   j["homotopy_classes_by_3_4"] = rm.homotopy_classes;
   j["promising_classes"] = g.promising_classes;
   j["bound_candidates"] = g.bound_candidates;
-  j["culled_all"] = g.culled_all;
+  NoteCertificate(g.certified, g.classes_deformed, g.classes_culled_by_bound, g.best_bound_gap, &j);
+  j["classes_failed"] = g.classes_failed;
+  j["classes_stopped"] = g.classes_stopped;
+  j["classes_unresolved"] = g.classes_unresolved;
   int found = 0;
   for (const auto& sc : g.subclasses) found += sc.found;
   j["subtask_classes"] = g.subclasses.size();
   j["subtask_optima"] = found;
+  found = 0;
+  for (const auto& pc : g.pairs) found += pc.found;
+  j["pair_classes"] = g.pairs.size();
+  j["pair_optima"] = found;
   j["deformed_classes"] = g.deformed.size();
   j["locally_optimal"] = nlohmann::json::array();
   j["failed_classes"] = nlohmann::json::array();
@@ -65,6 +89,7 @@ void RunGlobalRik(const Args& args, const TaskSpec& spec, const Model& model, co
     }
   }
   j["global_wall_time_s"] = bb_wall;
+  j["phase_wall_time_s"] = {{"subtasks", g.subtask_wall_s}, {"pairs", g.pair_wall_s}, {"classes", g.class_wall_s}};
   if (g.deformed.empty()) {
     path->status = PathStatus::kInfeasible;
     path->reason = "no homotopy class: no feasible joint path realizes the whole task";
@@ -75,7 +100,8 @@ void RunGlobalRik(const Args& args, const TaskSpec& spec, const Model& model, co
     *path = g.deformed[g.best].path;
     j["best_route"] = g.deformed[g.best].label;
     init->q = path->samples.front().q;
-    init->method = "global: best of " + std::to_string(g.deformed.size()) + " deformed classes";
+    init->method = std::string(g.certified ? "global (certified)" : "global (not certified)") + ": best of " +
+                   std::to_string(g.classes_deformed) + " deformed classes";
   }
   if (args.compare_starts > 0) {
     // the multi-start baseline of sec. 3.7.3 on the same task, for comparison

@@ -4,12 +4,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+
 #include "cli/cli_args.h"
 #include "local/instantaneous.h"
 #include "model/initial_config.h"
 #include "model/task_file.h"
 
 namespace pcc {
+
+// --all-classes deforms every class: refused above this many.
+constexpr uint64_t kMaxAllClasses = 100000;
+
+// The certificate of a global run in the summary (every global mode): `certified`,
+// `classes_deformed`, `classes_culled_by_bound`, `best_bound_gap` (null without a result).
+void NoteCertificate(bool certified, uint64_t deformed, uint64_t culled, double gap, nlohmann::json* j);
 
 // Fills the result path, the start it used and the summary entries; `q0` is the task file's
 // start (the multistart baseline spreads its starts over its self-motion).

@@ -457,6 +457,8 @@ void NoteGlobalRoutes(const pcc::TaskSpec& spec, const pcc::Roadmap& rm, const p
   extra["sub_tasks"] = gr.sub_tasks;
   extra["upper_bound"] = gr.upper_bound;
   extra["promising_classes"] = gr.promising;
+  pcc::NoteCertificate(gr.certified, gr.classes_deformed, gr.classes_culled_by_bound, gr.best_bound_gap, &extra);
+  extra["classes_unresolved"] = gr.classes_unresolved;
   extra["locally_optimal"] = nlohmann::json::array();
   extra["culled_routes"] = nlohmann::json::array();
   extra["failed_routes"] = nlohmann::json::array();
@@ -487,8 +489,8 @@ void TakeBestRoute(const pcc::GlobalResult& gr, pcc::InitialResult* init, Planne
     p->extra["best_route"] = res.front().edges;
     p->extra["best_class"] = p->homotopy_class = res.front().route;
     init->q = p->path.samples.front().q;
-    init->method = "global: best of " + std::to_string(gr.promising) + " promising of " + std::to_string(res.size()) +
-                   " routes";
+    init->method = std::string(gr.certified ? "global (certified)" : "global (not certified)") + ": best of " +
+                   std::to_string(gr.promising) + " promising of " + std::to_string(res.size()) + " routes";
   }
 }
 

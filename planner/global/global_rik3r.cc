@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <tuple>
 
 #include "global/parallel.h"
@@ -173,21 +174,38 @@ class RikPlanner {
   }
 
   RikGlobalResult Run() {
+    auto t0 = std::chrono::steady_clock::now();
     CutSubTasks();
-    DeformSubTaskSeeds(SubClassSeeds());
+    DeformWindowSeeds(SubClassSeeds(), "sub-task paths");
     CompletionBounds();
+    res_.subtask_wall_s = Since(&t0);
     res_.homotopy_classes = RikClassCount(model_, task_, rm());
     DeformCheapestSeeds();
+    if (opt_.pair_bounds) {
+      DeformWindowSeeds(PairSeeds(), "sub-task pairs");
+      for (RikClassPath& c : res_.deformed) c.lower_bound = ClassBound(c.sigma0, c.h);
+    }
+    res_.pair_wall_s = Since(&t0);
     DeformPromisingClasses();
+    res_.class_wall_s = Since(&t0);
     Certify();
     return std::move(res_);
   }
 
  private:
+  // a seed over sub-tasks k0..k1 (one or two) for sub-task class or pair `target`
   struct Seed {
-    int cls;
+    int k0, k1;
+    int target;
     std::vector<PathSample> samples;
   };
+
+  static double Since(std::chrono::steady_clock::time_point* t0) {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - *t0).count();
+    *t0 = now;
+    return s;
+  }
 
   const RikRoadmap& rm() const { return res_.roadmap; }
   int SubClass(int k, int sigma, int h) const { return index_.at({k, sigma, h}); }
@@ -238,7 +256,9 @@ class RikPlanner {
               u0 = u1 = ch.LobePoint(lobe, lam[0], ch.PinchU(st.kind == SubTaskKind::kStart ? st.t1 : st.t0));
             }
             std::vector<PathSample> line;
-            if (ChartLine(model_, ch, sigma, span_[k].first, span_[k].second, u0, u1, &line)) seeds.push_back({cls, line});
+            if (ChartLine(model_, ch, sigma, span_[k].first, span_[k].second, u0, u1, &line)) {
+              seeds.push_back({k, k, cls, line});
+            }
             ++res_.subclasses[cls].seeds;
           }
         });
@@ -246,16 +266,16 @@ class RikPlanner {
     return seeds;
   }
 
-  // Step 3: every seed deformed with free boundary conditions on its shortened sub-task; the
-  // cheapest path found in a sub-task class is its optimum.
-  void DeformSubTaskSeeds(const std::vector<Seed>& seeds) {
+  // Steps 3 and 4: every seed deformed with free boundary conditions over its shortened
+  // sub-task (or pair of them); each result is filed under the class (or pair) it lies in, the
+  // cheapest of a class being its optimum.
+  void DeformWindowSeeds(const std::vector<Seed>& seeds, const char* what) {
     std::mutex mu;
     std::atomic<int> done{0};
     ParallelFor(static_cast<int>(seeds.size()), threads_, [&](int i, int w) {
       const Seed& sd = seeds[i];
-      const int k = res_.subclasses[sd.cls].subtask;
-      const double a = span_[k].first, len = span_[k].second - span_[k].first;
-      const SubTaskPath sub(task_, a, span_[k].second);
+      const double a = span_[sd.k0].first, len = span_[sd.k1].second - span_[sd.k0].first;
+      const SubTaskPath sub(task_, a, span_[sd.k1].second);
       std::vector<PathSample> s_seed = sd.samples;
       for (PathSample& p : s_seed) {
         p.t = (p.t - a) / len;
@@ -271,20 +291,119 @@ class RikPlanner {
           p.qd /= len;
         }
         path.cost = dr.path.cost / len;  // G over t = G over s / (t1 - t0)
-        int sigma = 0, h = 0;
         std::lock_guard<std::mutex> lock(mu);
-        if (RikPathClass(model_, task_, rm(), k, path.samples, &sigma, &h)) {
-          RikSubClass& found = res_.subclasses[SubClass(k, sigma, h)];
-          if (found.sigma == res_.subclasses[sd.cls].sigma && found.h == res_.subclasses[sd.cls].h) ++found.converged;
-          if (!found.found || path.cost < found.cost) {
-            found.found = true;
-            found.cost = path.cost;
-            found.path = std::move(path);
-          }
+        if (sd.k0 == sd.k1) {
+          FileSubTaskPath(sd, std::move(path));
+        } else {
+          FilePairPath(sd, path.cost, path.samples);
         }
       }
-      if (progress_) progress_("sub-task paths", ++done, static_cast<int>(seeds.size()));
+      if (progress_) progress_(what, ++done, static_cast<int>(seeds.size()));
     });
+  }
+
+  void FileSubTaskPath(const Seed& sd, PathResult path) {
+    int sigma = 0, h = 0;
+    if (!RikPathClass(model_, task_, rm(), sd.k0, path.samples, &sigma, &h)) return;
+    RikSubClass& found = res_.subclasses[SubClass(sd.k0, sigma, h)];
+    if (found.sigma == res_.subclasses[sd.target].sigma && found.h == res_.subclasses[sd.target].h) ++found.converged;
+    if (!found.found || path.cost < found.cost) {
+      found.found = true;
+      found.cost = path.cost;
+      found.path = std::move(path);
+    }
+  }
+
+  void FilePairPath(const Seed& sd, double cost, const std::vector<PathSample>& samples) {
+    const double tc = rm().subtasks[sd.k0].t1;  // the coregular value between them
+    int cls[2];
+    for (int side = 0; side < 2; ++side) {
+      const int k = sd.k0 + side;
+      int sigma = 0, h = 0;
+      const std::vector<PathSample> part =
+          side == 0 ? Slice(samples, span_[k].first, tc) : Slice(samples, tc, span_[k].second);
+      if (!RikPathClass(model_, task_, rm(), k, part, &sigma, &h)) return;
+      cls[side] = SubClass(k, sigma, h);
+    }
+    const auto it = pair_index_.find({cls[0], cls[1]});
+    if (it == pair_index_.end()) return;  // the branches do not agree at the crossing
+    RikPairClass& found = res_.pairs[it->second];
+    if (!found.found || cost < found.cost) {
+      found.found = true;
+      found.cost = cost;
+    }
+  }
+
+  // Step 4, pairs: every compatible pair of adjacent sub-task classes; those that some class
+  // below the upper bound passes (by the sub-task optima alone) are seeded by the optimum of one
+  // continued by a chart line through the other (both ways round where both have one).
+  std::vector<Seed> PairSeeds() {
+    for (int k = 0; k + 1 < K_; ++k)
+      for (int a : ClassesAt(k))
+        for (int b : ClassesAt(k + 1)) {
+          if (ExitOf(a) != res_.subclasses[b].sigma) continue;
+          pair_index_[{a, b}] = static_cast<int>(res_.pairs.size());
+          RikPairClass pc;
+          pc.first = a;
+          pc.second = b;
+          res_.pairs.push_back(pc);
+        }
+    std::vector<char> used(res_.pairs.size(), !std::isfinite(ub_.load()));
+    if (std::isfinite(ub_.load())) Enumerate(ub_.load(), 0, nullptr, &used);
+    std::vector<Seed> seeds;
+    for (size_t p = 0; p < res_.pairs.size(); ++p) {
+      if (!used[p]) continue;
+      RikPairClass& pc = res_.pairs[p];
+      const int a = pc.first, b = pc.second, k = res_.subclasses[a].subtask;
+      const RikSubClass &sa = res_.subclasses[a], &sb = res_.subclasses[b];
+      for (int kept = 0; kept < 2; ++kept) {
+        const RikSubClass& keep = kept == 0 ? sa : sb;
+        if (!keep.found) continue;
+        std::vector<PathSample> line;
+        const bool ok = kept == 0 ? LinePiece(k + 1, sb.sigma, sb.h, ExitOf(b), &sa.path.samples.back(), nullptr, &line)
+                                  : LinePiece(k, sa.sigma, sa.h, sb.sigma, nullptr, &sb.path.samples.front(), &line);
+        std::vector<double> ts;
+        std::vector<VectorXd> qs;
+        if (!ok || !Append(k, sa.sigma, kept == 0 ? sa.path.samples : line, &ts, &qs) ||
+            !Append(k + 1, sb.sigma, kept == 0 ? line : sb.path.samples, &ts, &qs)) {
+          continue;
+        }
+        seeds.push_back({k, k + 1, static_cast<int>(p), SamplesThrough(model_, ts, qs)});
+        ++pc.seeds;
+      }
+    }
+    return seeds;
+  }
+
+  // What joining a at k and b at k + 1 costs beyond their own optima (>= 0; 0 without a pair optimum).
+  double Join(int a, int b) const {
+    if (!opt_.pair_bounds) return 0.0;
+    const auto it = pair_index_.find({a, b});
+    if (it == pair_index_.end() || !res_.pairs[it->second].found) return 0.0;
+    return std::max(0.0, (1.0 - opt_.pair_slack) * res_.pairs[it->second].cost - SubCost(a) - SubCost(b));
+  }
+
+  // The bound over a chain of crossings: the largest sum of joins over crossings no two of which
+  // are adjacent, kept as (with the last crossing, without it) while the chain grows.
+  struct JoinChain {
+    double with = -kInf, without = 0.0;
+    JoinChain Then(double join) const { return {without + join, std::max(with, without)}; }
+    double Best() const { return std::max(with, without); }
+  };
+
+  // The lower bound of a complete class (step 4).
+  double ClassBound(int sigma0, const std::vector<int>& h) const {
+    double sum = 0.0;
+    JoinChain chain;
+    int sigma = sigma0, prev = -1;
+    for (int k = 0; k < K_; ++k) {
+      const int cls = SubClass(k, sigma, h[k]);
+      sum += SubCost(cls);
+      if (prev >= 0) chain = chain.Then(Join(prev, cls));
+      prev = cls;
+      sigma = ExitOf(cls);
+    }
+    return sum + chain.Best();
   }
 
   // Step 4, bounds: rest_[k][sigma] is the least lower bound of a completion from sub-task k
@@ -303,15 +422,20 @@ class RikPlanner {
 
   // Complete classes with lower bound <= bound (depth first, pruned by the completion bound):
   // their number, and in *out the `limit` ones of least lower bound, sorted.
-  uint64_t Enumerate(double bound, size_t limit, std::vector<RikClassPath>* out) const {
+  uint64_t Enumerate(double bound, size_t limit, std::vector<RikClassPath>* out,
+                     std::vector<char>* used_pairs = nullptr) const {
     uint64_t n = 0;
-    std::vector<int> h(K_, 0);
+    std::vector<int> h(K_, 0), seq(K_, -1);
     auto worse = [](const RikClassPath& x, const RikClassPath& y) { return x.lower_bound < y.lower_bound; };
     std::vector<RikClassPath> heap;  // max-heap on the lower bound
-    std::function<void(int, int, double, int)> dfs = [&](int k, int sigma, double lb, int sigma0) {
-      if (lb + rest_[k].at(sigma) > bound * (1.0 + opt_.bound_tol)) return;
+    // lb: sub-task optima so far; the joins ahead are >= 0, so lb + rest + chain bounds every completion
+    std::function<void(int, int, double, int, int, JoinChain)> dfs = [&](int k, int sigma, double lb, int sigma0,
+                                                                        int prev, JoinChain chain) {
+      if (lb + rest_[k].at(sigma) + chain.Best() > bound * (1.0 + opt_.bound_tol)) return;
       if (k == K_) {
+        lb += chain.Best();
         ++n;
+        for (int j = 0; used_pairs && j + 1 < K_; ++j) (*used_pairs)[pair_index_.at({seq[j], seq[j + 1]})] = 1;
         if (limit > 0 && (heap.size() < limit || lb < heap.front().lower_bound)) {
           RikClassPath c;
           c.h = h;
@@ -328,11 +452,13 @@ class RikPlanner {
       }
       ForEachSubClass(rm(), charts_, k, sigma, [&](int hk, int out) {
         h[k] = hk;
-        dfs(k + 1, out, lb + SubCost(SubClass(k, sigma, hk)), k == 0 ? sigma : sigma0);
+        const int cls = SubClass(k, sigma, hk);
+        seq[k] = cls;
+        dfs(k + 1, out, lb + SubCost(cls), k == 0 ? sigma : sigma0, cls, prev >= 0 ? chain.Then(Join(prev, cls)) : chain);
       });
       h[k] = 0;
     };
-    for (int sigma : {1, -1}) dfs(0, sigma, 0.0, sigma);
+    for (int sigma : {1, -1}) dfs(0, sigma, 0.0, sigma, -1, JoinChain());
     if (out) {
       std::sort_heap(heap.begin(), heap.end(), worse);
       *out = std::move(heap);
@@ -581,14 +707,13 @@ class RikPlanner {
       best->h[k] = res_.subclasses[chosen[k]].h;
     }
     best->sigma0 = res_.subclasses[chosen[0]].sigma;
-    double lb = 0.0;
-    for (int k = 0; k < K_; ++k) lb += SubCost(chosen[k]);
-    best->lower_bound = lb;
+    best->lower_bound = ClassBound(best->sigma0, best->h);
     return true;
   }
 
   // Step 5: one complete class deformed from its best joined seed with the task's boundary
-  // condition, and checked for the class it ends in.
+  // condition, and checked for the class it ends in; stopped once its lower bound exceeds the
+  // best cost found meanwhile (culling on).
   void DeformClass(RikClassPath* c, const VelocitySolver& solver) const {
     c->label = Label(rm(), c->sigma0, c->h);
     std::vector<PathSample> seed;
@@ -598,6 +723,7 @@ class RikPlanner {
     }
     DeformOptions d = opt_.deform;
     d.boundary = spec_.boundary;
+    if (opt_.cull) d.stop = [this, c]() { return !Promising(*c); };
     const auto t0 = std::chrono::steady_clock::now();
     const DeformResult dr = DeformPath(model_, solver, task_, seed, d);
     c->wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -605,6 +731,7 @@ class RikPlanner {
     c->rounds = dr.rounds;
     c->evaluations = dr.evaluations;
     c->ok = dr.ok;
+    c->stopped = dr.stopped;
     c->reason = dr.reason;
     if (!dr.ok) return;
     c->cost = dr.path.cost;
@@ -612,22 +739,34 @@ class RikPlanner {
     c->found_label = RikClassLabel(model_, task_, rm(), dr.path.samples);
   }
 
-  // Deforms `batch` in parallel; the best cost is the upper bound.
-  void DeformBatch(std::vector<RikClassPath>& batch) {
-    ParallelFor(static_cast<int>(batch.size()), threads_, [&](int i, int w) { DeformClass(&batch[i], solvers_[w]); });
-    for (RikClassPath& c : batch) {
-      if (c.ok) ub_ = std::min(ub_, c.cost);
-      res_.deformed.push_back(std::move(c));
-    }
-    if (progress_) {
-      const uint64_t total =
-          res_.bound_candidates > 0 ? std::min<uint64_t>(res_.bound_candidates, opt_.max_deformed) : opt_.max_deformed;
-      progress_("complete paths", static_cast<int>(res_.deformed.size()), static_cast<int>(total));
-    }
+  static bool Same(const RikClassPath& x, const RikClassPath& y) { return x.h == y.h && x.sigma0 == y.sigma0; }
+  bool Promising(const RikClassPath& c) const {
+    return c.lower_bound <= ub_.load(std::memory_order_relaxed) * (1.0 + opt_.bound_tol);
   }
 
-  static bool Same(const RikClassPath& x, const RikClassPath& y) { return x.h == y.h && x.sigma0 == y.sigma0; }
-  bool Promising(const RikClassPath& c) const { return c.lower_bound <= ub_ * (1.0 + opt_.bound_tol); }
+  // Deforms `batch` on all cores in its order, each class culled if its bound exceeds the best
+  // cost when it comes up (or while it is deformed); the best cost is shared as soon as a
+  // deformation ends. `limit` > 0: at most that many deformations in all.
+  void DeformBatch(std::vector<RikClassPath>& batch, int limit) {
+    std::mutex mu;
+    std::atomic<int> started{static_cast<int>(res_.deformed.size())};
+    std::atomic<int> done{0};
+    const int total = static_cast<int>(batch.size());
+    ParallelFor(total, threads_, [&](int i, int w) {
+      RikClassPath& c = batch[i];
+      const bool deform = (!opt_.cull || Promising(c)) && (limit <= 0 || started++ < limit);
+      if (deform) DeformClass(&c, solvers_[w]);
+      if (progress_) progress_("complete paths", ++done, total);
+      if (!deform) return;
+      std::lock_guard<std::mutex> lock(mu);
+      if (c.stopped) {
+        ++res_.classes_stopped;
+        return;
+      }
+      if (c.ok && c.cost < ub_.load()) ub_.store(c.cost);
+      res_.deformed.push_back(std::move(c));
+    });
+  }
 
   // Step 5, first: the cheapest joined seeds (one per parity of the kept optima) give the first
   // upper bound.
@@ -640,53 +779,58 @@ class RikPlanner {
         first.push_back(std::move(c));
       }
     }
-    DeformBatch(first);
+    DeformBatch(first, opt_.max_deformed);
   }
 
-  // Step 5, then: the classes that can still beat the upper bound, cheapest joined seed first (a
-  // good upper bound early culls the most); each is skipped once its lower bound exceeds the
-  // best cost so far.
+  // Step 5, then: the classes that can still beat the upper bound (all of them without culling),
+  // in the order of their lower bounds.
   void DeformPromisingClasses() {
     std::vector<RikClassPath> queue;
-    if (std::isfinite(ub_)) {
-      res_.bound_candidates = Enumerate(ub_, static_cast<size_t>(opt_.max_candidates), &queue);
-    } else {
-      Enumerate(kInf, static_cast<size_t>(std::max(1, opt_.max_deformed)), &queue);
-    }
-    ParallelFor(static_cast<int>(queue.size()), threads_, [&](int i, int) {
-      std::vector<PathSample> seed;
-      if (!BestSeed(&queue[i], &seed)) queue[i].seed_cost = kInf;
-    });
-    std::stable_sort(queue.begin(), queue.end(),
-                     [](const RikClassPath& x, const RikClassPath& y) { return x.seed_cost < y.seed_cost; });
-    size_t qi = 0;
-    while (qi < queue.size() && static_cast<int>(res_.deformed.size()) < opt_.max_deformed) {
-      std::vector<RikClassPath> batch;
-      while (qi < queue.size() && static_cast<int>(batch.size()) < threads_ &&
-             static_cast<int>(res_.deformed.size() + batch.size()) < opt_.max_deformed) {
-        const RikClassPath& c = queue[qi++];
-        if (Promising(c) &&
-            std::none_of(res_.deformed.begin(), res_.deformed.end(), [&](const RikClassPath& d) { return Same(d, c); })) {
-          batch.push_back(c);
-        }
-      }
-      if (!batch.empty()) DeformBatch(batch);
-    }
+    const double bound = opt_.cull ? ub_.load() : kInf;
+    const uint64_t n = Enumerate(bound, static_cast<size_t>(opt_.max_candidates), &queue);
+    res_.bound_candidates = std::isfinite(bound) ? n : 0;
+    queue.erase(std::remove_if(queue.begin(), queue.end(),
+                               [&](const RikClassPath& c) {
+                                 return std::any_of(res_.deformed.begin(), res_.deformed.end(),
+                                                    [&](const RikClassPath& d) { return Same(d, c); });
+                               }),
+                queue.end());
+    DeformBatch(queue, opt_.max_deformed);
+    std::stable_sort(res_.deformed.begin(), res_.deformed.end(),
+                     [](const RikClassPath& x, const RikClassPath& y) { return x.lower_bound < y.lower_bound; });
   }
 
-  // Whether every promising class was deformed, and the best.
+  // The best class, and whether every class that could beat it was deformed to a local optimum.
   void Certify() {
-    if (std::isfinite(ub_)) {
-      res_.promising_classes = Enumerate(ub_, 0, nullptr);
-      uint64_t covered = 0;
-      for (const RikClassPath& c : res_.deformed) covered += Promising(c);
-      res_.culled_all = covered >= res_.promising_classes;
-    }
     for (size_t i = 0; i < res_.deformed.size(); ++i) {
-      if (res_.deformed[i].ok && (res_.best < 0 || res_.deformed[i].cost < res_.deformed[res_.best].cost)) {
-        res_.best = static_cast<int>(i);
-      }
+      const RikClassPath& c = res_.deformed[i];
+      (c.ok ? res_.classes_deformed : res_.classes_failed) += 1;
+      if (c.ok && (res_.best < 0 || c.cost < res_.deformed[res_.best].cost)) res_.best = static_cast<int>(i);
     }
+    if (res_.best < 0) {
+      res_.best_bound_gap = kInf;
+      return;
+    }
+    const double best = res_.deformed[res_.best].cost;
+    std::vector<RikClassPath> promising;
+    res_.promising_classes = Enumerate(best, static_cast<size_t>(opt_.max_candidates), &promising);
+    std::set<std::pair<int, std::vector<int>>> deformed;
+    for (const RikClassPath& c : res_.deformed) {
+      if (c.ok) deformed.insert({c.sigma0, c.h});
+    }
+    double least = kInf;  // bound of the first promising class not deformed (they are sorted)
+    for (const RikClassPath& c : promising) {
+      if (deformed.count({c.sigma0, c.h})) continue;
+      ++res_.classes_unresolved;
+      least = std::min(least, c.lower_bound);
+    }
+    res_.classes_unresolved += res_.promising_classes - promising.size();  // beyond max_candidates
+    if (res_.promising_classes > promising.size()) least = std::min(least, promising.empty() ? 0.0 : promising.back().lower_bound);
+    res_.certified = res_.classes_unresolved == 0;
+    res_.best_bound_gap = res_.certified ? 0.0 : std::max(0.0, best - least);
+    // a class whose deformation failed counts as culled if its bound is above the best cost,
+    // and as unresolved otherwise
+    res_.classes_culled_by_bound = res_.homotopy_classes - res_.classes_deformed - res_.classes_unresolved;
   }
 
   const Model& model_;
@@ -701,8 +845,9 @@ class RikPlanner {
   std::vector<RikChart3R> charts_;
   std::vector<std::pair<double, double>> span_;
   std::map<std::tuple<int, int, int>, int> index_;  // (sub-task, sigma, h) -> subclasses
+  std::map<std::pair<int, int>, int> pair_index_;  // (sub-class at k, sub-class at k + 1) -> pairs
   std::vector<std::map<int, double>> rest_;
-  double ub_ = kInf;  // best cost found
+  std::atomic<double> ub_{kInf};  // best cost found
 };
 
 }  // namespace

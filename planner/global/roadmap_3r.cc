@@ -622,7 +622,7 @@ std::vector<std::vector<int>> Roadmap::Routes(bool cyclic, size_t limit) const {
   std::vector<std::vector<int>> routes;
   std::vector<int> stack;
   std::function<void(int, int)> walk = [&](int start, int v) {
-    if (routes.size() >= limit) return;
+    if (limit > 0 && routes.size() >= limit) return;
     if (nodes[v].kind == NodeKind::kEnd) {
       if (!cyclic || SameRegion(start, v)) routes.push_back(stack);
       return;

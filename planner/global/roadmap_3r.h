@@ -169,7 +169,7 @@ struct Roadmap {
   // t_cut again; cyclic where it comes back to the edge it left. The cyclic count does not depend
   // on the cut, the total may. False if a node lies within 1e-9 of t_cut or the task is open.
   bool RoutesCutAt(double t_cut, uint64_t* routes_cut, uint64_t* cyclic_cut) const;
-  // Every route as a list of edge indices (cyclic ones only if `cyclic`), at most `limit`.
+  // Every route as a list of edge indices (cyclic ones only if `cyclic`), at most `limit` (0: all).
   std::vector<std::vector<int>> Routes(bool cyclic, size_t limit) const;
 };
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <mutex>
 #include <tuple>
 
 #include "global/parallel.h"
@@ -21,6 +23,8 @@ std::vector<char> PromisingClasses(const std::vector<double>& lower_bounds, doub
 }
 
 namespace {
+
+constexpr double kHuge = std::numeric_limits<double>::infinity();
 
 // One run of the bb-algorithm (header's steps), one method per step.
 class RoutePlanner {
@@ -50,6 +54,7 @@ class RoutePlanner {
       return a.lower_bound < b.lower_bound;
     });
     if (opt_.polish_nodes > 0 && !res_.empty() && res_.front().ok) Polish(&res_.front());
+    Certify();
     out_.routes = std::move(res_);
     return std::move(out_);
   }
@@ -163,6 +168,7 @@ class RoutePlanner {
       DeformOptions d = opt_.deform;
       d.boundary = spec_.boundary;
       d.pinned = seed.pinned;  // the class crosses these singular points
+      if (opt_.cull) d.stop = [this, &r]() { return !Promising(r); };
       const DeformResult dr = DeformPath(model_, solvers_[w], *spec_.path, seed.samples, d);
       std::string reason = dr.reason;
       double t_out;
@@ -217,30 +223,57 @@ class RoutePlanner {
     return next;
   }
 
-  // Step 5, then: only classes whose lower bound does not exceed the upper bound are deformed
-  // (all of them without culling, or without an upper bound: then every class has been tried).
+  bool Promising(const RouteOptimum& r) const {
+    return r.lower_bound <= best_.load(std::memory_order_relaxed) * (1.0 + opt_.bound_tol);
+  }
+
+  // Step 5, then: the classes after it in lower-bound order, each culled if its bound exceeds the
+  // best cost when it comes up or while it is deformed (all of them deformed without culling).
   void DeformPromising(const std::vector<int>& order, size_t next) {
-    std::vector<double> lb;
-    for (int i : order) lb.push_back(res_[i].lower_bound);
-    const std::vector<char> keep =
-        have_upper_ ? PromisingClasses(lb, out_.upper_bound, opt_.bound_tol) : std::vector<char>(order.size(), 1);
-    out_.promising = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
-    std::vector<int> to_deform;
-    for (size_t a = 0; a < order.size(); ++a) {
-      RouteOptimum& r = res_[order[a]];
-      r.promising = keep[a];
-      if (a >= next && (keep[a] || !opt_.cull)) to_deform.push_back(order[a]);
-      r.culled = !keep[a] && opt_.cull;
-      if (r.culled) r.reason = "culled: lower bound above the upper bound";
+    if (have_upper_) best_.store(out_.upper_bound);
+    std::mutex mu;
+    std::atomic<int> done{0};
+    const int total = static_cast<int>(order.size() - next);
+    ParallelFor(total, threads_, [&](int a, int w) {
+      RouteOptimum& r = res_[order[next + a]];
+      if (!opt_.cull || Promising(r)) DeformRoute(order[next + a], w);
+      if (progress_) progress_("routes", ++done, total);
+      std::lock_guard<std::mutex> lock(mu);
+      if (r.ok && r.cost < best_.load()) best_.store(r.cost);
+    });
+    for (int i : order) {
+      RouteOptimum& r = res_[i];
+      r.promising = Promising(r);
+      r.culled = opt_.cull && !r.ok && !r.promising;
+      if (r.culled && (r.reason.empty() || r.reason == "stopped")) r.reason = "culled: lower bound above the best cost";
     }
     for (int i = 0; i < nr_; ++i) {
       if (!usable_[i]) res_[i].promising = false;
     }
-    std::atomic<int> done{0};
-    ParallelFor(static_cast<int>(to_deform.size()), threads_, [&](int a, int w) {
-      DeformRoute(to_deform[a], w);
-      if (progress_) progress_("routes", ++done, static_cast<int>(to_deform.size()));
-    });
+    out_.promising = 0;
+    for (int i : order) out_.promising += res_[i].promising;
+  }
+
+  // Certified: every class whose bound is not above the best cost was deformed to a local
+  // optimum, and every route of the roadmap was considered (a route without a corridor has no
+  // bound).
+  void Certify() {
+    const size_t all = cyclic_ ? static_cast<size_t>(rm_.cyclic_routes) : static_cast<size_t>(rm_.routes);
+    const bool best_ok = !res_.empty() && res_.front().ok;
+    double least = routes_.size() < all ? 0.0 : kHuge;
+    out_.classes_unresolved = static_cast<int>(all - std::min(all, routes_.size()));
+    for (const RouteOptimum& r : res_) {
+      if (r.ok) {
+        ++out_.classes_deformed;
+      } else if (best_ok && r.culled) {
+        ++out_.classes_culled_by_bound;
+      } else {
+        ++out_.classes_unresolved;
+        least = std::min(least, r.lower_bound);
+      }
+    }
+    out_.certified = best_ok && out_.classes_unresolved == 0;
+    out_.best_bound_gap = !best_ok ? kHuge : out_.certified ? 0.0 : std::max(0.0, res_.front().cost - least);
   }
 
   const Model& model_;
@@ -263,6 +296,7 @@ class RoutePlanner {
   std::vector<double> sub_cost_;
   std::vector<std::vector<PathSample>> sub_path_;  // empty where not optimized
   bool have_upper_ = false;
+  std::atomic<double> best_{kHuge};  // best cost so far
 };
 
 }  // namespace

@@ -3,7 +3,10 @@
 // points it crosses are optimized with free boundary conditions and their optimal costs summed
 // into a lower bound of the class (steps 3-4); classes are deformed in the order of their lower
 // bounds, the first locally optimal path gives an upper bound, and classes whose lower bound
-// exceeds it are not deformed (step 5). The best deformed class is the result. A RouteSpace gives
+// exceeds it are not deformed (step 5); the upper bound is the best cost so far, shared between
+// the workers as soon as a deformation ends, and a deformation whose class's bound it falls below
+// is stopped. The best deformed class is the result, certified when every class was deformed or
+// culled so. A RouteSpace gives
 // each route's corridor, seeds a stretch of it, tells whether a path stays in it and pins the
 // singular points it crosses: the 3R chart (global/global_3r.h) and traced self-motions
 // (global/global_traced.h).
@@ -66,15 +69,15 @@ struct RouteOptimum {
   double lower_bound = 0.0;   // sum of the sub-task optima (steps 3-4)
   double seed_cost = 0.0;
   double cost = 0.0;
-  bool promising = true;      // lower bound not above the upper bound
-  bool culled = false;        // not deformed for that reason
+  bool promising = true;      // lower bound not above the best cost
+  bool culled = false;        // not deformed for that reason (or stopped by it)
   bool ok = false;
   std::string reason;
   PathResult path;
 };
 
 struct GlobalOptions {
-  size_t max_routes = 2000;
+  size_t max_routes = 0;      // > 0: at most this many routes (the result is then not certified)
   int threads = 0;
   int seed_cells = 20;        // grid states per station for the seeds
   // relative slack of the culling test: sub-task and class costs are quadratures of splines on
@@ -93,7 +96,12 @@ struct GlobalResult {
   bool polished = false;             // the best one's cost is that of GlobalOptions::polish_nodes nodes
   int sub_tasks = 0;                 // distinct sub-tasks optimized for the lower bounds
   double upper_bound = 0.0;          // cost of the first deformed class (in lower-bound order)
-  int promising = 0;
+  int promising = 0;                 // classes whose lower bound is not above the best cost
+  // every class was deformed to a local optimum or has a lower bound above the best cost
+  bool certified = false;
+  int classes_deformed = 0, classes_culled_by_bound = 0;
+  int classes_unresolved = 0;        // lower bound <= best cost, not deformed: no corridor, failed, or past max_routes
+  double best_bound_gap = 0.0;       // best cost - least bound of a class not deformed (0: certified)
 };
 
 GlobalResult PlanOverRoutes(const Model& model, const TaskSpec& spec, const Roadmap& rm, const RouteSpace& space,

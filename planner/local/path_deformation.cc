@@ -347,13 +347,13 @@ std::string RunNlopt(nlopt::opt& o, std::vector<double>* x) {
 }
 
 NlpResult SolveNodeNlp(const NodeSplineCost& cost, const std::vector<double>& u0, double ftol_rel,
-                       int max_evaluations) {
+                       int max_evaluations, const std::function<bool()>* stop) {
   VectorXd lo, hi;
   cost.Bounds(&lo, &hi);
   nlopt::opt o(nlopt::LD_LBFGS, cost.variables());
   o.set_lower_bounds(std::vector<double>(lo.data(), lo.data() + lo.size()));
   o.set_upper_bounds(std::vector<double>(hi.data(), hi.data() + hi.size()));
-  NloptObjective<NodeSplineCost> data{&cost};
+  NloptObjective<NodeSplineCost> data{&cost, stop};
   o.set_min_objective(NloptObjective<NodeSplineCost>::Call, &data);
   o.set_ftol_rel(ftol_rel);
   o.set_xtol_rel(1e-12);
@@ -471,7 +471,14 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
   const VectorXd winding = opt.boundary == Boundary::kPeriodic ? Winding(model, initial.front().q, initial.back().q)
                                                                : VectorXd(VectorXd::Zero(model.n()));
   std::vector<double> pin_u(opt.pinned.size(), 0.0);  // where each pinned node sits on its self-motion
+  auto stopped = [&]() {
+    if (!opt.stop || !opt.stop()) return false;
+    r.stopped = true;
+    r.reason = "stopped";
+    return true;
+  };
   for (int round = 0; round < opt.max_rounds; ++round) {
+    if (stopped()) return r;
     r.rounds = round + 1;
     NodeTimes nodes = DiscretizeTimes(initial.front().t, initial.back().t, k, opt.pinned);  // step 1, (3.12)
     NodeSelfMotions sm;
@@ -480,7 +487,9 @@ DeformResult DeformPath(const Model& model, const VelocitySolver& solver, const 
     const NodeSplineCost cost(model, solver, nodes.t, sm.paths, opt.boundary, winding, opt.quadrature_points,
                               sm.fixed);
     const int budget = std::max(1, std::min(opt.max_evaluations, opt.max_total_evaluations - r.evaluations));
-    const NlpResult nlp = SolveNodeNlp(cost, StartParameters(cost, nodes.pin_of, pin_u), opt.ftol_rel, budget);
+    const NlpResult nlp = SolveNodeNlp(cost, StartParameters(cost, nodes.pin_of, pin_u), opt.ftol_rel, budget,
+                                       &opt.stop);
+    if (stopped()) return r;
     r.reason = nlp.reason;
     r.evaluations += nlp.evaluations;
     for (int v = 0; v < cost.variables(); ++v) {

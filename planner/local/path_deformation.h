@@ -43,6 +43,9 @@ struct DeformOptions {
   // Obstacles the links keep their clearance from (DeformPathNullSpace and the seeds of
   // RunMultistart; DeformPath does not use it). Not owned; null: free space.
   const Environment* environment = nullptr;
+  // Asked before every round and NLP evaluation: true ends the deformation at once (not ok,
+  // `stopped`), e.g. when a better path elsewhere has made this one pointless.
+  std::function<bool()> stop;
 };
 
 struct DeformResult {
@@ -53,6 +56,7 @@ struct DeformResult {
   double objective = 0.0;         // G of the node spline (quadrature)
   double task_error = 0.0;        // (3.14) of the node spline
   bool touches_window = false;    // a node ended on +-s (not on a limit)
+  bool stopped = false;           // ended by DeformOptions::stop
   int rounds = 0;
   int evaluations = 0;
   PathResult path;                // dense samples projected onto the task; cost by trapezoid

@@ -16,12 +16,15 @@ namespace deformation_internal {
 
 // NLopt's objective for a deformation NLP (a cost with Evaluate(u, grad)): counts evaluations;
 // where the cost is not finite it returns +inf with a zero gradient, so the step is cut back.
+// Once `stop` (if set) returns true the NLP is ended (NLopt's forced stop).
 template <class Cost>
 struct NloptObjective {
   const Cost* cost;
+  const std::function<bool()>* stop = nullptr;
   int evaluations = 0;
   static double Call(const std::vector<double>& x, std::vector<double>& grad, void* data) {
     auto* d = static_cast<NloptObjective*>(data);
+    if (d->stop && *d->stop && (*d->stop)()) throw nlopt::forced_stop();
     ++d->evaluations;
     const VectorXd u = Eigen::Map<const VectorXd>(x.data(), static_cast<long>(x.size()));
     VectorXd g;
@@ -71,9 +74,10 @@ struct NlpResult {
   int evaluations = 0;
 };
 
-// Minimizes `cost` from u0 (inside its bounds) with at most max_evaluations evaluations.
+// Minimizes `cost` from u0 (inside its bounds) with at most max_evaluations evaluations, ended
+// early once `stop` (if set) returns true.
 NlpResult SolveNodeNlp(const NodeSplineCost& cost, const std::vector<double>& u0, double ftol_rel,
-                       int max_evaluations);
+                       int max_evaluations, const std::function<bool()>* stop = nullptr);
 
 // (3.14): the integral of |x(t) - f(q(u, t))|^2 over the spline's range, trapezoid rule on a mesh
 // 20 times the node spacing.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "global/multistart.h"
 #include "global/rik_chart_3r.h"
 #include "model/initial_config.h"
@@ -11,6 +13,13 @@ namespace pcc {
 namespace {
 
 std::string Task(const char* name) { return std::string(PCC_SOURCE_DIR "/tasks/") + name; }
+
+RikGlobalResult PlanTask(const char* name, RikGlobalOptions opt) {
+  const TaskSpec spec = LoadTaskFile(Task(name));
+  const Model model = MakeModel(spec);
+  opt.threads = 2;
+  return PlanGlobalRik3R(model, spec, opt);
+}
 
 // Enumerating compatible sub-task classes gives the closed form (3.4), e.g. 4,556,250 for the
 // 12-crossing task of sec. 3.7.3.
@@ -77,7 +86,9 @@ TEST(GlobalRik3R, BoundsHoldAndTheResultBeatsMultistart) {
       EXPECT_LE(c.lower_bound, c.cost * (1.0 + 1e-9)) << c.label;
     }
   }
-  EXPECT_TRUE(g.culled_all);
+  EXPECT_TRUE(g.certified);
+  EXPECT_EQ(g.best_bound_gap, 0.0);
+  EXPECT_EQ(g.classes_deformed + g.classes_culled_by_bound, g.homotopy_classes);
   EXPECT_GE(g.promising_classes, 1u);
   EXPECT_LE(g.promising_classes, g.homotopy_classes);
   const RikClassPath& best = g.deformed[g.best];
@@ -92,6 +103,66 @@ TEST(GlobalRik3R, BoundsHoldAndTheResultBeatsMultistart) {
   const MultistartResult ms = RunMultistart(model, spec, StartConfigurations(model, solver, spec, 16, init.q), mo);
   ASSERT_FALSE(ms.optima.empty());
   EXPECT_LE(best.cost, ms.optima.front().cost * (1.0 + 1e-6));
+}
+
+// The culling against an exhaustive run: on tasks 2 and 3 (6 and 10 classes) every class is
+// deformed once without culling; the certified run deforms fewer and finds the same best, and no
+// class deformed in the exhaustive run (and staying in its class) costs less than its bound.
+TEST(GlobalRik3R, CertifiedResultEqualsTheExhaustiveBest) {
+  for (const char* file : {"rik_3r_task2.yaml", "rik_3r_task3.yaml"}) {
+    RikGlobalOptions opt;
+    const RikGlobalResult certified = PlanTask(file, opt);
+    opt.cull = false;
+    const RikGlobalResult all = PlanTask(file, opt);
+    ASSERT_GE(certified.best, 0);
+    ASSERT_GE(all.best, 0);
+    EXPECT_TRUE(certified.certified) << file;
+    EXPECT_EQ(certified.best_bound_gap, 0.0) << file;
+    EXPECT_EQ(all.deformed.size(), all.homotopy_classes) << file;
+    EXPECT_LT(certified.classes_deformed, all.classes_deformed) << file;  // the bounds culled some
+    EXPECT_EQ(certified.classes_deformed + certified.classes_culled_by_bound, certified.homotopy_classes) << file;
+    EXPECT_NEAR(certified.deformed[certified.best].cost, all.deformed[all.best].cost,
+                1e-9 * all.deformed[all.best].cost) << file;
+    const double best = certified.deformed[certified.best].cost;
+    for (const RikClassPath& c : all.deformed) {
+      ASSERT_TRUE(c.ok) << file << " " << c.label << ": " << c.reason;
+      if (c.found_label == c.label) {
+        EXPECT_LE(c.lower_bound, c.cost * (1.0 + 1e-9)) << file << " " << c.label;
+      }
+      // a class the certified run culled could not have beaten its best
+      const bool culled = std::none_of(certified.deformed.begin(), certified.deformed.end(),
+                                       [&](const RikClassPath& d) { return d.label == c.label; });
+      if (culled) {
+        EXPECT_GE(c.cost, best * (1.0 - 1e-9)) << file << " " << c.label;
+      }
+    }
+  }
+}
+
+// Pair bounds: each is at least the sum of its two sub-task optima (its own seeds start from
+// them), and on task 2 they raise some class bound above the sum of sub-task optima alone.
+TEST(GlobalRik3R, PairBoundsAreAtLeastTheirSubTaskOptima) {
+  RikGlobalOptions opt;
+  const RikGlobalResult g = PlanTask("rik_3r_task2.yaml", opt);
+  int found = 0;
+  for (const RikPairClass& p : g.pairs) {
+    if (!p.found) continue;
+    ++found;
+    const RikSubClass &a = g.subclasses[p.first], &b = g.subclasses[p.second];
+    ASSERT_TRUE(a.found && b.found);
+    EXPECT_EQ(a.subtask + 1, b.subtask);
+    EXPECT_GE(p.cost, (a.cost + b.cost) * (1.0 - 1e-6));
+  }
+  EXPECT_GE(found, 1);
+  opt.pair_bounds = false;
+  const RikGlobalResult plain = PlanTask("rik_3r_task2.yaml", opt);
+  EXPECT_TRUE(plain.certified);
+  EXPECT_NEAR(plain.deformed[plain.best].cost, g.deformed[g.best].cost, 1e-9);
+  double raised = 0.0;
+  for (const RikClassPath& c : g.deformed)
+    for (const RikClassPath& d : plain.deformed)
+      if (c.label == d.label) raised = std::max(raised, c.lower_bound - d.lower_bound);
+  EXPECT_GT(raised, 1e-3);
 }
 
 }  // namespace

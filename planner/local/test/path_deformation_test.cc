@@ -145,5 +145,25 @@ TEST(PathDeformationSteps, OneRoundOnTheBlockTask) {
   EXPECT_TRUE(std::isfinite(path.cost));
 }
 
+// DeformOptions::stop ends a deformation inside its NLP: asked at every evaluation, it stops
+// this one after 40, not ok and marked stopped; without it the same deformation completes.
+TEST(PathDeformation, StopEndsTheDeformationAtOnce) {
+  Fixture f(PCC_SOURCE_DIR "/tasks/block_3r.yaml", 0.0);
+  ASSERT_EQ(f.inst.status, PathStatus::kCompleted);
+  DeformOptions opt;
+  int asked = 0;
+  opt.stop = [&asked]() { return ++asked > 40; };
+  const DeformResult stopped = DeformPath(*f.model, *f.solver, *f.spec.path, f.inst.samples, opt);
+  EXPECT_FALSE(stopped.ok);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_EQ(stopped.reason, "stopped");
+  EXPECT_LE(stopped.evaluations, 40);
+  opt.stop = nullptr;
+  const DeformResult done = DeformPath(*f.model, *f.solver, *f.spec.path, f.inst.samples, opt);
+  EXPECT_TRUE(done.ok) << done.reason;
+  EXPECT_FALSE(done.stopped);
+  EXPECT_GT(done.evaluations, 40);
+}
+
 }  // namespace
 }  // namespace pcc
