@@ -185,6 +185,17 @@ def test_crank_gamma10_global_over_the_roadmap(tmp_path):
         assert o["lower_bound"] <= o["cost"] * (1 + BOUND_TOL)
 
 
+def test_max_routes_opts_out_of_the_certificate(tmp_path):
+    s = tmp_path / "g.json"
+    rc, _, err = run_plan("global", TASKS / "crank_3r_gamma2.yaml", "--max-routes", "2", "--summary", s)
+    assert rc == 0, err
+    r = json.loads(s.read_text())
+    # 2 of the 5 cyclic routes considered: the other 3 have no bound, so nothing is proven
+    assert r["certified"] is False and r["classes_unresolved"] == 3
+    assert r["best_bound_gap"] == pytest.approx(r["cost"], rel=1e-12)
+    assert "global (not certified)" in r["initial"]["method"]
+
+
 def test_all_classes_belongs_to_global():
     rc, _, err = run_plan("multistart", TASKS / "crank_3r_gamma2.yaml", "--all-classes")
     assert rc == 2 and "--all-classes goes with the global mode" in err

@@ -78,6 +78,11 @@ def test_planar_5r_general_global(tmp_path):
     # every class is accounted for: deformed, culled by its bound, or failed with a reason
     assert len(r["locally_optimal"]) + len(r["culled_routes"]) + len(r["failed_routes"]) == 6
     assert all(f["reason"] for f in r["failed_routes"])
+    # the failed classes bound nothing (their sub-task, the whole task, fails too): not certified,
+    # and the gap is the whole best cost
+    assert r["certified"] is False and r["classes_unresolved"] == len(r["failed_routes"]) >= 1
+    assert r["best_bound_gap"] == pytest.approx(r["cost"], rel=1e-12)
+    assert "global (not certified)" in r["initial"]["method"]
     assert "global: " in err and "sub-tasks" in err  # progress
 
 

@@ -67,6 +67,7 @@ void RunGlobalRik(const Args& args, const TaskSpec& spec, const Model& model, co
   j["classes_failed"] = g.classes_failed;
   j["classes_stopped"] = g.classes_stopped;
   j["classes_unresolved"] = g.classes_unresolved;
+  j["bound_violations"] = g.bound_violations;
   int found = 0;
   for (const auto& sc : g.subclasses) found += sc.found;
   j["subtask_classes"] = g.subclasses.size();

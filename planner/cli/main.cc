@@ -459,6 +459,7 @@ void NoteGlobalRoutes(const pcc::TaskSpec& spec, const pcc::Roadmap& rm, const p
   extra["promising_classes"] = gr.promising;
   pcc::NoteCertificate(gr.certified, gr.classes_deformed, gr.classes_culled_by_bound, gr.best_bound_gap, &extra);
   extra["classes_unresolved"] = gr.classes_unresolved;
+  extra["bound_violations"] = gr.bound_violations;
   extra["locally_optimal"] = nlohmann::json::array();
   extra["culled_routes"] = nlohmann::json::array();
   extra["failed_routes"] = nlohmann::json::array();

@@ -826,8 +826,13 @@ class RikPlanner {
     }
     res_.classes_unresolved += res_.promising_classes - promising.size();  // beyond max_candidates
     if (res_.promising_classes > promising.size()) least = std::min(least, promising.empty() ? 0.0 : promising.back().lower_bound);
-    res_.certified = res_.classes_unresolved == 0;
-    res_.best_bound_gap = res_.certified ? 0.0 : std::max(0.0, best - least);
+    // a path deformed in its own class below that class's bound shows a sub-task (or pair)
+    // optimum that is not its class's best: the bounds, and so the culling, are then not proven
+    for (const RikClassPath& c : res_.deformed) {
+      if (c.ok && c.found_label == c.label && c.lower_bound > c.cost * (1.0 + opt_.bound_tol)) ++res_.bound_violations;
+    }
+    res_.certified = res_.classes_unresolved == 0 && res_.bound_violations == 0;
+    res_.best_bound_gap = res_.certified ? 0.0 : res_.bound_violations > 0 ? best : std::max(0.0, best - least);
     // a class whose deformation failed counts as culled if its bound is above the best cost,
     // and as unresolved otherwise
     res_.classes_culled_by_bound = res_.homotopy_classes - res_.classes_deformed - res_.classes_unresolved;

@@ -88,14 +88,18 @@ struct RikGlobalResult {
   uint64_t homotopy_classes = 0;   // by enumeration of compatible sub-task classes
   uint64_t promising_classes = 0;  // lower bound <= best cost found
   uint64_t bound_candidates = 0;   // lower bound <= the first upper bound
-  // every class was deformed to a local optimum or has a lower bound above the best cost
+  // every class was deformed to a local optimum or has a lower bound above the best cost, and no
+  // deformed class cost less than its bound
   bool certified = false;
   uint64_t classes_deformed = 0;   // to a local optimum
   uint64_t classes_failed = 0;     // deformations that failed
   uint64_t classes_stopped = 0;    // stopped by the bound while deformed (culled)
   uint64_t classes_culled_by_bound = 0;  // lower bound above the best cost, not deformed to an optimum
   uint64_t classes_unresolved = 0;       // lower bound <= best cost, not deformed (limit) or failed
-  double best_bound_gap = 0.0;     // best cost - least bound of a class not deformed (0: certified)
+  uint64_t bound_violations = 0;   // classes deformed in their own class below their bound
+  // best cost - least bound of a class not deformed (0: certified; the best cost itself when a
+  // bound was violated, since then no bound is trusted)
+  double best_bound_gap = 0.0;
   double subtask_wall_s = 0.0, pair_wall_s = 0.0, class_wall_s = 0.0;
   std::vector<RikClassPath> deformed;  // every class deformed (not stopped), in order of lower bound
   int best = -1;                       // index into deformed

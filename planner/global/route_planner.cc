@@ -265,6 +265,8 @@ class RoutePlanner {
     for (const RouteOptimum& r : res_) {
       if (r.ok) {
         ++out_.classes_deformed;
+        // below its own bound: a sub-task optimum was not the best of its sub-task
+        out_.bound_violations += r.lower_bound > r.cost * (1.0 + opt_.bound_tol);
       } else if (best_ok && r.culled) {
         ++out_.classes_culled_by_bound;
       } else {
@@ -272,7 +274,8 @@ class RoutePlanner {
         least = std::min(least, r.lower_bound);
       }
     }
-    out_.certified = best_ok && out_.classes_unresolved == 0;
+    out_.certified = best_ok && out_.classes_unresolved == 0 && out_.bound_violations == 0;
+    if (out_.bound_violations > 0) least = 0.0;
     out_.best_bound_gap = !best_ok ? kHuge : out_.certified ? 0.0 : std::max(0.0, res_.front().cost - least);
   }
 

@@ -97,11 +97,13 @@ struct GlobalResult {
   int sub_tasks = 0;                 // distinct sub-tasks optimized for the lower bounds
   double upper_bound = 0.0;          // cost of the first deformed class (in lower-bound order)
   int promising = 0;                 // classes whose lower bound is not above the best cost
-  // every class was deformed to a local optimum or has a lower bound above the best cost
+  // every class was deformed to a local optimum or has a lower bound above the best cost, and no
+  // deformed class cost less than its bound
   bool certified = false;
   int classes_deformed = 0, classes_culled_by_bound = 0;
   int classes_unresolved = 0;        // lower bound <= best cost, not deformed: no corridor, failed, or past max_routes
-  double best_bound_gap = 0.0;       // best cost - least bound of a class not deformed (0: certified)
+  int bound_violations = 0;          // classes deformed (in their corridor) below their lower bound
+  double best_bound_gap = 0.0;       // best cost - least bound of a class not deformed (0: certified; the best cost if a bound was violated)
 };
 
 GlobalResult PlanOverRoutes(const Model& model, const TaskSpec& spec, const Roadmap& rm, const RouteSpace& space,

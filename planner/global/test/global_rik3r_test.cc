@@ -163,6 +163,15 @@ TEST(GlobalRik3R, PairBoundsAreAtLeastTheirSubTaskOptima) {
     for (const RikClassPath& d : plain.deformed)
       if (c.label == d.label) raised = std::max(raised, c.lower_bound - d.lower_bound);
   EXPECT_GT(raised, 1e-3);
+  // pair optima counted at twice their cost make bounds that the deformed classes undercut: the
+  // run sees it and is not certified
+  opt.pair_bounds = true;
+  opt.pair_slack = -1.0;
+  const RikGlobalResult inflated = PlanTask("rik_3r_task2.yaml", opt);
+  EXPECT_GE(inflated.bound_violations, 1u);
+  EXPECT_FALSE(inflated.certified);
+  ASSERT_GE(inflated.best, 0);
+  EXPECT_EQ(inflated.best_bound_gap, inflated.deformed[inflated.best].cost);
 }
 
 }  // namespace
