@@ -65,7 +65,7 @@ def test_roadmap_refuses_in_one_line(tmp_path, args, message):
 def test_planar_5r_general_global(tmp_path):
     """The bb-algorithm over the traced roadmap of sec. 2.6's general task. Measured: 6 classes, the
     best (class 3) at 2.396480 on the finest spline (129 nodes), the cost a 200-start multistart
-    reaches at best (`make bench` runs both side by side); the next class costs 3.121991."""
+    reaches at best (`make bench` runs both side by side); the next class costs 3.121991 (bound)."""
     s = tmp_path / "g.json"
     rc, _, err = run_plan("global", TASKS / "planar_5r_general.yaml", "--summary", s)
     assert rc == 0, err
@@ -78,11 +78,14 @@ def test_planar_5r_general_global(tmp_path):
     # every class is accounted for: deformed, culled by its bound, or failed with a reason
     assert len(r["locally_optimal"]) + len(r["culled_routes"]) + len(r["failed_routes"]) == 6
     assert all(f["reason"] for f in r["failed_routes"])
-    # the failed classes bound nothing (their sub-task, the whole task, fails too): not certified,
-    # and the gap is the whole best cost
-    assert r["certified"] is False and r["classes_unresolved"] == len(r["failed_routes"]) >= 1
-    assert r["best_bound_gap"] == pytest.approx(r["cost"], rel=1e-12)
-    assert "global (not certified)" in r["initial"]["method"]
+    # certified: the classes whose deformation fails near t = 0.417 (their one sub-task, the whole
+    # task, too) are bounded by the windows of it that deform, all above the best cost
+    assert r["certified"] is True and r["best_bound_gap"] == 0 and r["bound_violations"] == 0
+    assert r["classes_deformed"] + r["classes_culled_by_bound"] == 6 and r["classes_unresolved"] == 0
+    assert len(r["culled_routes"]) == 5 and not r["failed_routes"]
+    for o in r["culled_routes"]:
+        assert o["lower_bound"] > r["cost"] * (1 + 1e-3)
+    assert "global (certified)" in r["initial"]["method"]
     assert "global: " in err and "sub-tasks" in err  # progress
 
 

@@ -575,7 +575,8 @@ void PlanGlobalTracedMode(const Args& args, const pcc::TaskSpec& spec, const pcc
   p->found.clear();  // no psi chart to draw them on
   TakeBestRoute(gr, init, p);
   if (args.compare_starts > 0) {
-    const auto routes = p->roadmap->Routes(spec.boundary == pcc::Boundary::kPeriodic, go.max_routes);
+    const auto routes = p->roadmap->Routes(spec.boundary == pcc::Boundary::kPeriodic,
+                                            go.max_routes > 0 ? go.max_routes : pcc::kMaxRoutesHeld);
     CompareStarts(args, spec, model, init->q, [&](const std::vector<pcc::PathSample>& path) {
       return pcc::TracedClassOf(model, spec, *p->roadmap, slices, routes, path);
     }, p);

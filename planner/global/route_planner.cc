@@ -32,7 +32,7 @@ class RoutePlanner {
   RoutePlanner(const Model& model, const TaskSpec& spec, const Roadmap& rm, const RouteSpace& space,
                const GlobalOptions& opt, const std::function<void(const std::string&, int, int)>& progress)
       : model_(model), spec_(spec), rm_(rm), space_(space), opt_(opt), progress_(progress),
-        cyclic_(spec.boundary == Boundary::kPeriodic), routes_(rm.Routes(cyclic_, opt.max_routes)),
+        cyclic_(spec.boundary == Boundary::kPeriodic), routes_(rm.Routes(cyclic_, opt.max_routes > 0 ? opt.max_routes : kMaxRoutesHeld)),
         threads_(ThreadCount(opt.threads)) {
     for (int w = 0; w < threads_; ++w) solvers_.emplace_back(model, spec.criterion, spec.diagonal_weights);
     nr_ = static_cast<int>(routes_.size());
@@ -87,29 +87,59 @@ class RoutePlanner {
   }
 
   // Step 3: sub-task optima with free boundary conditions (crossed singular points move along
-  // their coregular self-motions).
+  // their coregular self-motions); a sub-task that does not deform is bounded by the windows of
+  // it that do.
   void OptimizeSubTasks() {
     sub_cost_.assign(subs_.size(), 0.0);
     sub_path_.assign(subs_.size(), {});
     std::atomic<int> done{0};
     ParallelFor(static_cast<int>(subs_.size()), threads_, [&](int p, int w) {
       const auto [i, first, last] = subs_[p];
-      CorridorSeed seed;
-      std::string why;
-      if (space_.Seed(solvers_[w], corridor_[i], first, last, false, opt_.seed_cells, &seed, &why)) {
-        DeformOptions d = opt_.deform;
-        d.boundary = Boundary::kFree;
-        d.pinned = seed.pinned;
-        const DeformResult dr = DeformPath(model_, solvers_[w], *spec_.path, seed.samples, d);
-        // a sub-task that could not be optimized bounds nothing: 0 keeps the bound valid
-        double t_out;
-        if (dr.ok && space_.Inside(dr.path.samples, corridor_[i], first, last, &t_out)) {
-          sub_cost_[p] = dr.path.cost;
-          sub_path_[p] = dr.path.samples;
-        }
+      std::vector<PathSample> path;
+      if (OptimizeStretch(i, first, last, w, &sub_cost_[p], &path)) {
+        sub_path_[p] = std::move(path);
+      } else if (opt_.bound_windows > 1) {
+        sub_cost_[p] = WindowBound(i, first, last, w);
       }
       if (progress_) progress_("sub-tasks", ++done, static_cast<int>(subs_.size()));
     });
+  }
+
+  // The optimum over stations [first, last] of route i's corridor with free ends, if it deforms
+  // and stays in the corridor.
+  bool OptimizeStretch(int i, int first, int last, int w, double* cost, std::vector<PathSample>* path) const {
+    CorridorSeed seed;
+    std::string why;
+    if (!space_.Seed(solvers_[w], corridor_[i], first, last, false, opt_.seed_cells, &seed, &why)) return false;
+    DeformOptions d = opt_.deform;
+    d.boundary = Boundary::kFree;
+    d.pinned = seed.pinned;
+    const DeformResult dr = DeformPath(model_, solvers_[w], *spec_.path, seed.samples, d);
+    double t_out;
+    if (!dr.ok || !space_.Inside(dr.path.samples, corridor_[i], first, last, &t_out)) return false;
+    *cost = dr.path.cost;
+    *path = dr.path.samples;
+    return true;
+  }
+
+  // The cost is the integral of a nonnegative integrand, so the optima over disjoint windows of a
+  // stretch (free ends each) add up to a lower bound of any path through it; windows that do not
+  // deform add 0, which keeps it one. The windows split [first, last] at the stations nearest to
+  // equal steps in t.
+  double WindowBound(int i, int first, int last, int w) const {
+    const std::vector<RouteStation>& st = corridor_[i];
+    double sum = 0.0;
+    int a = first;
+    for (int k = 1; k <= opt_.bound_windows && a < last; ++k) {
+      const double t_end = st[first].t + (st[last].t - st[first].t) * k / opt_.bound_windows;
+      int b = a + 1;
+      while (b < last && st[b].t < t_end) ++b;
+      double cost;
+      std::vector<PathSample> unused;
+      if (OptimizeStretch(i, a, b, w, &cost, &unused)) sum += cost;
+      a = b;
+    }
+    return sum;
   }
 
   // Step 4: the lower bound of each class, the sum of its sub-task optima; the usable classes

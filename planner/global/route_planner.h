@@ -76,6 +76,10 @@ struct RouteOptimum {
   PathResult path;
 };
 
+// Routes held at most when GlobalOptions::max_routes is 0 (every route is a class deformed or
+// bounded; past this many the result is reported as not certified instead of exhausting memory).
+constexpr size_t kMaxRoutesHeld = 200000;
+
 struct GlobalOptions {
   size_t max_routes = 0;      // > 0: at most this many routes (the result is then not certified)
   int threads = 0;
@@ -84,6 +88,9 @@ struct GlobalOptions {
   // different nodes and agree to about 1e-4, so a bound is only that sharp
   double bound_tol = 1e-3;
   bool cull = true;           // false: every class is deformed (the bounds are still computed)
+  // a sub-task that does not deform is bounded by the sum of the optima of this many windows
+  // of it (those that deform); 1: it bounds nothing
+  int bound_windows = 8;
   // > 0: the best class's optimum is deformed once more on this many spline nodes (the finest a
   // deformation refines to is deform.max_nodes), so that its cost compares with paths refined
   // that far; kept only where it stays in the class and costs less
