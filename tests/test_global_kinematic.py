@@ -34,6 +34,21 @@ def test_task2_global_is_no_worse_than_multistart(plan):
     assert cost == pytest.approx(s["cost"], rel=2e-3)
 
 
+def test_task3_certified_equals_the_exhaustive_best(plan):
+    # one sub-task of 10 classes: the bounds cull most of them, and deforming all of them
+    # (--all-classes) finds nothing better
+    rc, s, _, err = plan("global", "rik_3r_task3.yaml")
+    assert rc == 0, err
+    assert s["certified"] is True and s["classes_deformed"] + s["classes_culled_by_bound"] == 10
+    assert s["classes_culled_by_bound"] >= 5
+    rc, a, _, err = plan("global", "rik_3r_task3.yaml", "--all-classes")
+    assert rc == 0, err
+    assert a["classes_deformed"] == 10 and a["classes_culled_by_bound"] == 0
+    assert s["cost"] == pytest.approx(a["cost"], rel=1e-9)
+    for o in a["locally_optimal"]:
+        assert o["cost"] >= s["cost"] * (1 - 1e-9)
+
+
 def test_compare_starts_belongs_to_global(plan):
     rc, s, _, err = plan("multistart", "rik_3r_task2.yaml", "--compare-starts", "4")
     assert rc == 2 and "--compare-starts goes with the global mode" in err

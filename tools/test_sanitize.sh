@@ -15,9 +15,9 @@
 #                     optimized runtime; ASan's quarantine grows the heap that LCM uses
 # and PCC_SANITIZE_SKIP (a ctest -E regex, default none) leaves out more; .ci/run uses it.
 # and two pytest tests: test_tick_budgets in cli.runtime (valgrind cannot run an ASan binary,
-# and the compute-time budgets are for the optimized build) and
-# test_12_crossings_bounds_cull_the_classes in cli.global_kinematic (75 s optimized, past its
-# 600 s limit instrumented; the same planner code runs in the other global tests).
+# and the compute-time budgets are for the optimized build) and the test_12_crossings runs in
+# cli.global_kinematic (40-60 s each optimized, past their 600 s limit instrumented; the same
+# planner code runs in the other global tests).
 # Optimized with line tables (-O2 -g1): reports name file and line. The unit-test sources are
 # not instrumented (CMakeLists.txt), the libraries and programs they test are.
 # The runs of pcc-rt beside pcc-sim, lcm-logplayer or the fault relay (the *_netns and fault.*
@@ -45,7 +45,7 @@ rm -rf "$logs"
 mkdir -p "$logs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$logs/asan"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
-export PYTEST_ADDOPTS="-k 'not test_tick_budgets and not test_12_crossings_bounds_cull_the_classes'"
+export PYTEST_ADDOPTS="-k 'not test_tick_budgets and not test_12_crossings'"
 realtime='netns$|^fault\.'
 [ -z "${PCC_SANITIZE_SKIP:-}" ] || exclude="$exclude|$PCC_SANITIZE_SKIP"
 rc=0

@@ -105,11 +105,12 @@ TEST(GlobalRik3R, BoundsHoldAndTheResultBeatsMultistart) {
   EXPECT_LE(best.cost, ms.optima.front().cost * (1.0 + 1e-6));
 }
 
-// The culling against an exhaustive run: on tasks 2 and 3 (6 and 10 classes) every class is
-// deformed once without culling; the certified run deforms fewer and finds the same best, and no
-// class deformed in the exhaustive run (and staying in its class) costs less than its bound.
+// The culling against an exhaustive run: on task 2 (6 classes, pair bounds at its two crossings)
+// every class is deformed once without culling; the certified run deforms fewer and finds the
+// same best, and no class deformed in the exhaustive run (and staying in its class) costs less
+// than its bound. (Task 3, one sub-task of 10 classes, culls 8: cli.global_kinematic.)
 TEST(GlobalRik3R, CertifiedResultEqualsTheExhaustiveBest) {
-  for (const char* file : {"rik_3r_task2.yaml", "rik_3r_task3.yaml"}) {
+  for (const char* file : {"rik_3r_task2.yaml"}) {
     RikGlobalOptions opt;
     const RikGlobalResult certified = PlanTask(file, opt);
     opt.cull = false;
