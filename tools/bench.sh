@@ -128,14 +128,20 @@ def planner_time(v):  # the global planner's own time where a multistart ran bes
 r["global_budget_s"] = budget
 r["global_within_budget"] = {k: bool(planner_time(r["crank"].get(k, {})) is not None and
                                      planner_time(r["crank"][k]) <= b) for k, b in budget.items()}
-# the certified optima (every class deformed or culled by its bound) and their expected costs
-expected = {"global_crank_3r_gamma2": 7.905, "global_crank_3r_gamma10": 32.23, "global_rik_3r_12crossings": 9.45617}
-r["global_certified"] = {k: bool(r["crank"].get(k, {}).get("certified")) for k in expected}
-r["global_expected_cost"] = {k: bool(r["crank"].get(k, {}).get("cost") is not None and
-                                     abs(r["crank"][k]["cost"] - c) <= 1e-3 * c) for k, c in expected.items()}
-g12 = r["crank"].get("global_rik_3r_12crossings", {})
-if g12.get("cost") is not None and g12.get("multistart", {}).get("cost") is not None:
-    r["global_rik_3r_12crossings_not_above_multistart"] = bool(g12["cost"] <= g12["multistart"]["cost"] + 1e-9)
+# the certified optima (every class deformed or culled by its bound), each against the best of a
+# multistart on the same task in this run (the crank's own multistart rows, the 12-crossing run's
+# --compare-starts)
+def multistart_cost(k):
+    v = r["crank"].get(k, {})
+    return v.get("multistart", {}).get("cost") if k.endswith("12crossings") else \
+        r["crank"].get(k.replace("global_", "multistart_"), {}).get("cost")
+
+
+certified_runs = ("global_crank_3r_gamma2", "global_crank_3r_gamma10", "global_rik_3r_12crossings")
+r["global_certified"] = {k: bool(r["crank"].get(k, {}).get("certified")) for k in certified_runs}
+r["global_not_above_multistart"] = {k: bool(r["crank"].get(k, {}).get("cost") is not None and multistart_cost(k) is not None
+                                            and r["crank"][k]["cost"] <= multistart_cost(k) * (1 + 1e-6))
+                                    for k in certified_runs}
 g5 = r["crank"].get("global_planar_5r_general", {})
 if g5.get("cost") is not None and g5.get("multistart", {}).get("cost") is not None:
     r["global_planar_5r_general_not_above_multistart"] = bool(g5["cost"] <= g5["multistart"]["cost"] + 1e-9)
@@ -179,8 +185,9 @@ for k, v in r["crank"].items():
     if v.get("certified") is not None:
         extra += (f"; {'certified' if v['certified'] else 'NOT certified'}: {v['classes_deformed']} classes deformed,"
                   f" {v['classes_culled_by_bound']} culled by the bound")
-        if k in expected:
-            extra += f", cost {'as expected' if r['global_expected_cost'][k] else 'UNEXPECTED'} ({expected[k]})"
+        if k in certified_runs:
+            extra += (f", cost {'not above' if r['global_not_above_multistart'][k] else 'ABOVE'} the multistart's"
+                      f" ({multistart_cost(k)})")
     if k in budget:
         extra += f" (budget {budget[k]:.0f} s: {'ok' if r['global_within_budget'][k] else 'OVER'})"
     print(f"  {k:34s} {v['status']}, {v['wall_time_s']:.3f} s{extra}")

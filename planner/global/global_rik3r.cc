@@ -12,6 +12,7 @@
 
 #include "global/parallel.h"
 #include "global/rik_chart_3r.h"
+#include "global/route_planner.h"
 #include "model/errors.h"
 
 namespace pcc {
@@ -431,7 +432,7 @@ class RikPlanner {
     // lb: sub-task optima so far; the joins ahead are >= 0, so lb + rest + chain bounds every completion
     std::function<void(int, int, double, int, int, JoinChain)> dfs = [&](int k, int sigma, double lb, int sigma0,
                                                                         int prev, JoinChain chain) {
-      if (lb + rest_[k].at(sigma) + chain.Best() > bound * (1.0 + opt_.bound_tol)) return;
+      if (!BoundAdmits(lb + rest_[k].at(sigma) + chain.Best(), bound, opt_.bound_tol)) return;
       if (k == K_) {
         lb += chain.Best();
         ++n;
@@ -741,7 +742,7 @@ class RikPlanner {
 
   static bool Same(const RikClassPath& x, const RikClassPath& y) { return x.h == y.h && x.sigma0 == y.sigma0; }
   bool Promising(const RikClassPath& c) const {
-    return c.lower_bound <= ub_.load(std::memory_order_relaxed) * (1.0 + opt_.bound_tol);
+    return BoundAdmits(c.lower_bound, ub_.load(std::memory_order_relaxed), opt_.bound_tol);
   }
 
   // Deforms `batch` on all cores in its order, each class culled if its bound exceeds the best
@@ -829,7 +830,7 @@ class RikPlanner {
     // a path deformed in its own class below that class's bound shows a sub-task (or pair)
     // optimum that is not its class's best: the bounds, and so the culling, are then not proven
     for (const RikClassPath& c : res_.deformed) {
-      if (c.ok && c.found_label == c.label && c.lower_bound > c.cost * (1.0 + opt_.bound_tol)) ++res_.bound_violations;
+      if (c.ok && c.found_label == c.label && !BoundAdmits(c.lower_bound, c.cost, opt_.bound_tol)) ++res_.bound_violations;
     }
     res_.certified = res_.classes_unresolved == 0 && res_.bound_violations == 0;
     res_.best_bound_gap = res_.certified ? 0.0 : res_.bound_violations > 0 ? best : std::max(0.0, best - least);

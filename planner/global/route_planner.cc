@@ -17,7 +17,7 @@ namespace pcc {
 std::vector<char> PromisingClasses(const std::vector<double>& lower_bounds, double upper_bound, double rel_tol) {
   std::vector<char> keep(lower_bounds.size());
   for (size_t i = 0; i < lower_bounds.size(); ++i) {
-    keep[i] = lower_bounds[i] <= upper_bound * (1.0 + rel_tol);
+    keep[i] = BoundAdmits(lower_bounds[i], upper_bound, rel_tol);
   }
   return keep;
 }
@@ -254,7 +254,7 @@ class RoutePlanner {
   }
 
   bool Promising(const RouteOptimum& r) const {
-    return r.lower_bound <= best_.load(std::memory_order_relaxed) * (1.0 + opt_.bound_tol);
+    return BoundAdmits(r.lower_bound, best_.load(std::memory_order_relaxed), opt_.bound_tol);
   }
 
   // Step 5, then: the classes after it in lower-bound order, each culled if its bound exceeds the
@@ -296,7 +296,7 @@ class RoutePlanner {
       if (r.ok) {
         ++out_.classes_deformed;
         // below its own bound: a sub-task optimum was not the best of its sub-task
-        out_.bound_violations += r.lower_bound > r.cost * (1.0 + opt_.bound_tol);
+        out_.bound_violations += !BoundAdmits(r.lower_bound, r.cost, opt_.bound_tol);
       } else if (best_ok && r.culled) {
         ++out_.classes_culled_by_bound;
       } else {

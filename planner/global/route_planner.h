@@ -60,7 +60,11 @@ class RouteSpace {
 };
 
 // Step 5 culling: a class can hold the optimum only if its lower bound does not exceed the upper
-// bound; `rel_tol` absorbs the discretization error of the costs (not the gap between them).
+// bound (the best cost found); `rel_tol` absorbs the discretization error of the costs (not the
+// gap between them). The one test of a bound against a cost, also for bound violations.
+inline bool BoundAdmits(double lower_bound, double cost, double rel_tol) {
+  return lower_bound <= cost * (1.0 + rel_tol);
+}
 std::vector<char> PromisingClasses(const std::vector<double>& lower_bounds, double upper_bound, double rel_tol);
 
 struct RouteOptimum {
