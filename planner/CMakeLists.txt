@@ -29,9 +29,9 @@ add_library(pcc_report STATIC cli/report.cc)
 target_link_libraries(pcc_report PUBLIC pcc_planner nlohmann_json::nlohmann_json)
 target_compile_options(pcc_report PRIVATE ${PCC_WARNINGS})
 
-add_executable(pcc-plan cli/main.cc cli/cli_args.cc cli/cli_global_rik.cc cli/cli_output.cc
+add_executable(pcc-plan cli/main.cc cli/check_arm.cc cli/cli_args.cc cli/cli_global_rik.cc cli/cli_output.cc
   cli/output_files.cc)
-target_link_libraries(pcc-plan PRIVATE pcc_report)
+target_link_libraries(pcc-plan PRIVATE pcc_report pcc_can)
 target_compile_options(pcc-plan PRIVATE ${PCC_WARNINGS})
 target_compile_definitions(pcc-plan PRIVATE PCC_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 

@@ -18,7 +18,7 @@ Plant::Plant(const pcc_arm_t& arm, PlantParams params) : arm_(arm), p_(std::move
   I_.resize(n_);
   for (int i = 0; i < n_; ++i) {
     m_(i) = p_.link_mass.size() == n_ ? p_.link_mass(i) : arm.link_weight[i];
-    I_(i) = m_(i) * arm.link_length[i] * arm.link_length[i] / 12.0;
+    I_(i) = p_.link_inertia.size() == n_ ? p_.link_inertia(i) : m_(i) * arm.link_length[i] * arm.link_length[i] / 12.0;
     if (!(m_(i) > 0.0)) {
       throw std::invalid_argument("plant: link " + std::to_string(i + 1) + " needs a positive mass, got " +
                                   std::to_string(m_(i)));

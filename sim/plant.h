@@ -31,6 +31,7 @@ struct PlantParams {
   double primary_velocity_max = 10.0;   // rad/s
   double vsa_velocity_max = 10.0;       // rad/s
   Eigen::VectorXd link_mass;            // empty: the arm's link weights
+  Eigen::VectorXd link_inertia;         // about the mass centres; empty: m l^2 / 12
 };
 
 // An end-effector force F_W(p, v) of the environment, evaluated at every RK4 stage.

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +24,7 @@
 #include "sim_can.h"
 #include "sim_lcm.h"
 #include "simulator.h"
+#include "model/arm_file.h"
 #include "model/task_file.h"
 
 extern "C" {
@@ -32,11 +35,16 @@ extern "C" {
 namespace {
 
 const char kUsage[] =
-    "usage: pcc-sim --task TASK.yaml [--env ENV.yaml] [--lcm-url URL] [--rate HZ] [--substeps N]\n"
-    "               [--duration S] [--timeout S] [--probe-times t1,t2,...] [--probe-load F]\n"
+    "usage: pcc-sim --task TASK.yaml [--arm ARM.yaml] [--env ENV.yaml] [--lcm-url URL] [--rate HZ]\n"
+    "               [--substeps N] [--duration S] [--timeout S] [--probe-times t1,t2,...] [--probe-load F]\n"
     "               [--log-state FILE.csv] [--start-plan PLAN.lcm] [--link-loss-at S]\n"
     "               [--can IFACE [--can-fd]] [--time-scale K] [--auth-key FILE [--auth-window S]]\n"
+    "       pcc-sim --arm ARM.yaml --start-plan PLAN.lcm [the same options]\n"
     "  --task FILE        the arm and the planned start q0 (the plant starts at rest there)\n"
+    "  --arm FILE         the arm file (docs/arm_format.md) pcc-rt --arm reads: the arm, and the\n"
+    "                     plant's dynamics and actuator speed from its runtime section; with --task\n"
+    "                     it must be the task's arm; a task whose arm is {file: ...} has its plant\n"
+    "                     from that file too\n"
     "  --start-plan FILE  start at rest at the first sample of this plan (pcc-plan --out) instead\n"
     "  --env FILE         walls, crank and obstacles (YAML, docs/simulator.md); default the task\n"
     "                     file's environment, else free space\n"
@@ -66,7 +74,7 @@ const char kUsage[] =
     "                     the messages are those of the real rate (a slow host, e.g. an emulator)\n";
 
 struct Args {
-  std::string task, env, url, log, start_plan, can, auth_key;
+  std::string task, arm, env, url, log, start_plan, can, auth_key;
   bool can_fd = false;
   double auth_window = PCC_AUTH_WINDOW_US_DEFAULT * 1e-6;
   double duration = 0.0, timeout = 1.0, link_loss_at = -1.0, link_loss_for = -1.0, time_scale = 1.0;
@@ -106,6 +114,8 @@ bool Parse(int argc, char** argv, Args* a) {
     const std::string val = argv[++i];
     if (opt == "--task") {
       a->task = val;
+    } else if (opt == "--arm") {
+      a->arm = val;
     } else if (opt == "--env") {
       a->env = val;
     } else if (opt == "--lcm-url") {
@@ -163,7 +173,10 @@ bool Parse(int argc, char** argv, Args* a) {
       throw pcc::InputError("unknown option '" + opt + "' (see --help)");
     }
   }
-  if (a->task.empty()) throw pcc::InputError("--task: required (see --help)");
+  if (a->task.empty() && a->arm.empty()) throw pcc::InputError("--task: required (see --help)");
+  if (a->task.empty() && a->start_plan.empty()) {
+    throw pcc::InputError("--arm: without --task the start is the plan's: give --start-plan PLAN.lcm");
+  }
   if (a->can_fd && a->can.empty()) throw pcc::InputError("--can-fd: only with --can IFACE");
   if (!a->auth_key.empty() && !a->can.empty() && !a->can_fd) {
     throw pcc::InputError("--auth-key: classic CAN frames have no room for a MAC; use --can-fd (docs/can.md)");
@@ -185,6 +198,52 @@ pcc::VectorXd PlanStart(const std::string& path, const pcc::Model& model, double
     throw pcc::InputError(path + ": no plan to play");
   }
   return Eigen::Map<const pcc::VectorXd>(p0.q, model.n());
+}
+
+// The plant of an arm file: its runtime.dynamics (as the runtime's feedforward models the arm)
+// and its actuators' speed bound; the plant's defaults where the file has no dynamics section.
+pcc::PlantParams ArmFilePlant(const pcc::ArmFile& f) {
+  const pcc::RuntimeSpec& rt = f.runtime;
+  pcc::PlantParams p;
+  if (rt.has_dynamics) {
+    if (!(rt.actuator_time_constant > 0.0)) {
+      throw pcc::InputError(f.file + ": runtime.dynamics.actuator_time_constant: the simulated actuators need a "
+                            "lag > 0, got 0");
+    }
+    p.joint_damping = rt.joint_damping;
+    p.actuator_time_constant = rt.actuator_time_constant;
+    p.link_mass = rt.link_mass;
+    p.link_inertia = rt.link_inertia;
+  }
+  p.primary_velocity_max = rt.actuator_rate;
+  p.vsa_velocity_max = rt.actuator_rate;
+  return p;
+}
+
+// The arm, its name, task coordinates and plant: from the arm file (--arm, or the task's
+// `arm: {file: ...}`), else the task's inline arm with the plant's defaults.
+struct SimArm {
+  std::optional<pcc::TaskSpec> task;
+  std::unique_ptr<pcc::Model> model;
+  pcc::PlantParams plant;
+};
+
+SimArm LoadSimArm(const Args& a) {
+  SimArm s;
+  if (!a.task.empty()) s.task = pcc::LoadTaskFile(a.task);
+  const std::string arm_file = !a.arm.empty() ? a.arm : s.task ? s.task->arm_file : std::string();
+  std::optional<pcc::ArmFile> file;
+  if (!arm_file.empty()) {
+    file = pcc::LoadArmFile(arm_file);
+    s.plant = ArmFilePlant(*file);
+    if (s.task && (pcc_arm_crc32(&s.task->arm) != pcc_arm_crc32(&file->arm.arm) || s.task->arm_name != file->arm.name)) {
+      throw pcc::InputError("--arm: " + arm_file + " is not the arm of " + a.task);
+    }
+  }
+  // the task's coordinates with a task, else the runtime's
+  s.model = s.task ? std::make_unique<pcc::Model>(pcc::MakeModel(*s.task))
+                   : std::make_unique<pcc::Model>(file->arm.arm, file->runtime.m_p, file->arm.name);
+  return s;
 }
 
 void SleepUntil(const timespec& t0, double seconds) {
@@ -242,13 +301,15 @@ int main(int argc, char** argv) {
                                                       key_why, sizeof key_why) != PCC_KEY_OK) {
       throw pcc::InputError(std::string("--auth-key: ") + key_why);
     }
-    const pcc::TaskSpec spec = pcc::LoadTaskFile(a.task);
-    const pcc::Model model = pcc::MakeModel(spec);
-    const pcc::VectorXd q0 = a.start_plan.empty() ? pcc::StartConfiguration(spec, model).q
+    const SimArm arm = LoadSimArm(a);
+    const pcc::Model& model = *arm.model;
+    const pcc::VectorXd q0 = a.start_plan.empty() ? pcc::StartConfiguration(*arm.task, model).q
                                                    : PlanStart(a.start_plan, model, a.opt.rate_hz);
     // the task file's environment (its `environment:`) unless --env names another
-    pcc::Environment env = a.env.empty() ? spec.environment : pcc::LoadEnvironmentFile(a.env);
-    pcc::Simulator sim(model, q0, std::move(env), pcc::PlantParams{}, a.opt);
+    pcc::Environment env = !a.env.empty() ? pcc::LoadEnvironmentFile(a.env)
+                           : arm.task     ? arm.task->environment
+                                          : pcc::Environment{};
+    pcc::Simulator sim(model, q0, std::move(env), arm.plant, a.opt);
 
     std::FILE* log = nullptr;
     if (!a.log.empty() && (log = std::fopen(a.log.c_str(), "w")) == nullptr) {

@@ -1,9 +1,16 @@
 # Command-line and thesis-reproduction tests (pytest), run by ctest after the build.
-foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize rate_check runtime simulator lcmlog demo_report plan_stream can_dbc security)
+foreach(t chapter2 bad_input bad_input_rt obstacle global global_kinematic traced_roadmap optimize rate_check runtime simulator lcmlog demo_report plan_stream can_dbc security check_arm)
   add_test(NAME cli.${t}
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(cli.${t} PROPERTIES ENVIRONMENT "PCC_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 900)
 endforeach()
+
+# docs/tutorial.md run as written (its commands extracted from the document): its LCM run is timed
+# like the other recorded runs, so it runs alone.
+add_test(NAME cli.tutorial
+  COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_tutorial.py)
+set_tests_properties(cli.tutorial PROPERTIES ENVIRONMENT "PCC_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600
+  RUN_SERIAL TRUE)
 
 # A recorded run of pcc-rt and pcc-sim (lcm-logger, inside a private network namespace) and
 # tools/demo_report.py on it; skipped with a reason when no namespace can be made.

@@ -41,6 +41,16 @@ ARM_EXPECT = {
     "link_length_zero": "arm.links[1].length: must be > 0, got 0",
     "vsa_compliance_zero": "arm.vsa.compliance: exponential profile needs min > 0",
     "vsa_phi_inverted": "arm.vsa.phi: limits need min < max",
+    "unknown_key": "runtime: unknown key 'feed_forward' (allowed: actuator, coordinates, criterion, dynamics, "
+                   "feedforward, gain, input_limits, joint_rate, null_gain)",
+    "coordinates_without_redundancy": "runtime.coordinates: general tasks have 9 task coordinates, the arm's 3 "
+                                      "joints give 6 joint coordinates: no redundancy (needs at least 5 joints)",
+    "joint_limits_beyond_primary": "runtime.actuator.primary: [-6.28319, 6.28319] does not hold joint 1's limits "
+                                   "[-7, 7] (arm.joint_limits)",
+    "state_rate_below_actuator_rate": "runtime.input_limits.joint_state.rate.actuator: must be >= "
+                                      "runtime.actuator.rate 20, got 10: states at the commanded speed would be "
+                                      "refused",
+    "link_mass_wrong_length": "runtime.dynamics.link_mass: number of entries: expected 3, got 2",
 }
 
 
@@ -305,6 +315,21 @@ def test_inconsistent_arm_configuration(plan, path):
     frag = ARM_EXPECT[path.stem]
     refused([RT, "--plan", src, "--arm", path, "--check"], frag, f"pcc-rt: {path}: ")
     refused([RT, "--plan", src, "--arm", path, "--ticks", 1, "--lcm-url", "memq://"], frag, "pcc-rt: ")
+    # the simulator and check-arm read the same file with the same line
+    refused([SIM, "--arm", path, "--start-plan", src, "--lcm-url", "memq://"], frag, f"pcc-sim: {path}: ")
+    refused([BUILD / "bin" / "pcc-plan", "check-arm", path], frag, f"pcc-plan: {path}: ")
+
+
+def test_simulator_arm_file_arguments(plan):
+    src, task = plan
+    refused([SIM, "--arm", ARM, "--lcm-url", "memq://"], "--arm: without --task the start is the plan's: give "
+            "--start-plan PLAN.lcm", "pcc-sim: ")
+    other = ROOT / "arms" / "anthropomorphic_3r_horizontal.yaml"
+    refused([SIM, "--arm", other, "--task", task, "--lcm-url", "memq://"],
+            f"--arm: {other} is not the arm of {task}", "pcc-sim: ")
+    # a plan for another arm: the plan store's line, the field that differs
+    refused([SIM, "--arm", other, "--start-plan", src, "--lcm-url", "memq://"],
+            ": gravity: plan on, arm file off", f"pcc-sim: {src}: plan: made for arm 'anthropomorphic-3r' (crc ")
 
 
 def test_arm_corpus_is_complete():

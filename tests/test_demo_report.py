@@ -133,7 +133,7 @@ def test_known_answers(plan, types, tmp_path):
     assert r["ticks"] == 4 and r["ticks_missing"] == 0
     assert r["plan"] == {"arm": "anthropomorphic-3r", "n_q": 6, "m_x": 5, "dt_us": 1000, "knot_count": 104,
                          "bytes": plan_path.stat().st_size, "periodic": False, "turns": 1}
-    assert r["plan"]["bytes"] == 35276
+    assert r["plan"]["bytes"] == 35877
     assert r["timing_samples"] == 3  # tick 0 reports no previous tick
     assert (r["compute_us_median"], r["compute_us_p99"], r["compute_us_max"]) == (7, 100, 100)
     assert (r["late_wakeups_p99_us"], r["late_us_max"]) == (3000, 3000)

@@ -111,7 +111,7 @@ def test_plan_header_matches_runtime_and_summary(plan, types):
     assert m, p.stdout
     s = summary["plan"]
     assert header.knot_count == int(m[1]) == len(knots) == s["knots"] == 104
-    assert path.stat().st_size == s["bytes"] == 35276
+    assert path.stat().st_size == s["bytes"] == 35877
     assert (header.periodic, m[2], s["periodic"]) == (0, None, False)
     assert header.turns == int(m[3]) == s["turns"] == 1 and header.s_end == 1.0
     assert (header.pass_s, header.ramp_s, header.duration_s) == (float(m[4]), float(m[5]), s["duration_s"]) \
@@ -157,6 +157,7 @@ def test_plan_samples_pass_on_the_runtimes_refusal(plan, types, tmp_path):
     other = ROOT / "arms" / "anthropomorphic_3r_horizontal.yaml"
     msg = one_line_error(lcmlog.plan_samples, path, other, BUILD)
     assert msg.startswith(f"pcc-rt: {path}: plan: made for arm 'anthropomorphic-3r' (crc "), msg
+    assert msg.endswith(": gravity: plan on, arm file off"), msg
     bad = tmp_path / "bad.lcm"
     ev = lcmlog.read_log(path)
     data = bytearray(ev[6].data)

@@ -13,6 +13,10 @@
 #   firmware.misra    cppcheck on the sources: nothing built here runs
 #   soak.*            the soak's checks (flat resident memory over a minute) are of the
 #                     optimized runtime; ASan's quarantine grows the heap that LCM uses
+#   cli.tutorial      docs/tutorial.md as written: its run plays 5 s in real time at 1 kHz
+#                     within a 10-tick playout buffer, which the optimized build keeps; its
+#                     planners, check-arm, pcc-rt and pcc-sim run instrumented in cli.optimize,
+#                     cli.check_arm, sim.* and the netns runs
 # and PCC_SANITIZE_SKIP (a ctest -E regex, default none) leaves out more; .ci/run uses it.
 # and two pytest tests: test_tick_budgets in cli.runtime (valgrind cannot run an ASan binary,
 # and the compute-time budgets are for the optimized build) and the test_12_crossings runs in
@@ -28,7 +32,7 @@
 # comes from the code fails all three runs.
 set -eu
 src=$1 dir=$2 jobs=${3:-2}
-exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|soak\.|firmware_(arm|qemu)$|rt\.tick_no_heap$|firmware\.misra$)'}
+exclude=${PCC_SANITIZE_EXCLUDE:-'^(fuzz\.|vcan\.|soak\.|firmware_(arm|qemu)$|rt\.tick_no_heap$|firmware\.misra$|cli\.tutorial$)'}
 mkdir -p "$(dirname "$dir")"
 start=$(date +%s)
 if [ ! -f "$dir/build.ninja" ]; then

@@ -7,7 +7,7 @@
 #                      (library pcc_rt: the freestanding modules plus these; what programs link)
 set(PCC_RT_CORE_SOURCES pcc_rt_types.c pcc_tick.c pcc_supervisor.c)
 add_library(pcc_rt_freestanding STATIC ${PCC_RT_CORE_SOURCES}
-  pcc_input_limits.c pcc_plan_player.c pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
+  pcc_input_limits.c pcc_plan_arm.c pcc_plan_player.c pcc_plan_store.c pcc_plan_stream.c pcc_runtime.c pcc_transport_loop.c)
 target_include_directories(pcc_rt_freestanding PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pcc_rt_freestanding PUBLIC pcc_core pcc_lcm_types m)
 target_compile_options(pcc_rt_freestanding PRIVATE ${PCC_WARNINGS} -Wshadow -Wconversion -Wno-sign-conversion)
@@ -88,17 +88,20 @@ set_tests_properties(rt.tick_no_heap PROPERTIES FIXTURES_REQUIRED rt_plan)
 
 # pcc-rt --plan-stream: lcm-logplayer streams the plan on multicast inside a private network
 # namespace; whole, damaged and lossy streams.
+# The two stream tests measure whether the runtime keeps pace with a stream played faster than
+# real time: they run alone, as the recorded runs do, so the other tests' load is not measured.
 add_test(NAME rt.plan_stream_in_netns
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/plan_stream_netns_test.sh ${CMAKE_BINARY_DIR}/bin
     ${rt_plan} ${rt_arm} ${CMAKE_BINARY_DIR}/rt_plan_stream ${CMAKE_SOURCE_DIR})
-set_tests_properties(rt.plan_stream_in_netns PROPERTIES FIXTURES_REQUIRED rt_plan SKIP_RETURN_CODE 77 TIMEOUT 60)
+set_tests_properties(rt.plan_stream_in_netns PROPERTIES FIXTURES_REQUIRED rt_plan SKIP_RETURN_CODE 77 TIMEOUT 60
+  RUN_SERIAL TRUE)
 
 # Thirty crank turns from the periodic plan file and streamed unrolled through the 64 KiB ring,
 # 10 times faster than real time, in a network namespace.
 add_test(NAME rt.crank_30_turns_netns
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/crank_turns_netns_test.sh ${CMAKE_BINARY_DIR}/bin
     ${CMAKE_SOURCE_DIR}/tasks/crank_3r_gamma2.yaml ${rt_crank_arm} ${CMAKE_BINARY_DIR}/rt_crank_turns ${CMAKE_SOURCE_DIR})
-set_tests_properties(rt.crank_30_turns_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(rt.crank_30_turns_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
 
 # pcc-rt --can on a kernel without CAN: one line and exit 1 (skipped where the kernel has CAN).
 add_test(NAME rt.can_unavailable

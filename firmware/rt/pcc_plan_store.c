@@ -91,7 +91,7 @@ int pcc_plan_store_header(pcc_plan_store_t *st, const void *buf, int len) {
   if (st->arm == 0 || st->have_header) return refuse(st, PCC_RT_ERR_ORDER, "plan: second header");
   pcc_plan_header_t h;
   if (pcc_plan_header_t_decode(buf, 0, len, &h) < 0) {
-    return refuse(st, PCC_RT_ERR_DECODE, "plan: header does not decode as pcc.plan_header_t (format 2)");
+    return refuse(st, PCC_RT_ERR_DECODE, "plan: header does not decode as pcc.plan_header_t (format 4)");
   }
   if (h.format_version != PCC_PLAN_HEADER_T_FORMAT_VERSION) {
     snprintf(st->why, sizeof st->why, "plan: format version %d, expected %d",

@@ -20,7 +20,7 @@ extern "C" {
 #endif
 
 enum {
-  PCC_PLAN_WHY_LEN = 192,
+  PCC_PLAN_WHY_LEN = 256,
   PCC_PLAN_NEXT_LEN = 32, /* the chain hash a knot of a signed plan carries */
   PCC_PLAN_MAX_STRIDE = 1 + 3 * (PCC_MAX_Q + PCC_MAX_X) /* doubles per knot, largest arm */
 };

@@ -14,6 +14,7 @@ extern "C" {
 namespace pcc {
 
 const char* const kUsage = R"(usage: pcc-plan MODE TASK.yaml [options]
+       pcc-plan check-arm ARM.yaml [--rate HZ] [--summary FILE.json]
 
 Plans a joint manipulation path (joint angles and compliances) that realizes the task path of
 TASK.yaml (position and compliance over normalized time t in [0, 1]); schema: docs/task_format.md.
@@ -39,6 +40,8 @@ modes:
                   k-dimensional start self-motion manifold (farthest-point sampling, fixed
                   seed), an instantaneous path from each deformed in k null-space coordinates
                   per node (SLSQP, limits as constraints); the best local optimum is the result
+  check-arm       validate an arm file (docs/arm_format.md) and print what follows from it:
+                  reach, redundancy per task kind, VSA ranges, the CAN budget (--help there)
 
 options:
   --summary FILE.json   status, t_end, cost, max_task_error, q0, q1, events, ...

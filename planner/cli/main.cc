@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/check_arm.h"
 #include "cli/cli_args.h"
 #include "cli/cli_global_rik.h"
 #include "cli/cli_output.h"
@@ -778,6 +779,7 @@ int Run(const Args& args) {
 
 int main(int argc, char** argv) {
   try {
+    if (argc > 1 && std::string(argv[1]) == "check-arm") return pcc::RunCheckArm(argc, argv);
     return Run(pcc::ParseArgs(argc, argv));
   } catch (const pcc::InputError& e) {
     std::string msg = e.what();

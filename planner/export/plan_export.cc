@@ -20,6 +20,7 @@ extern "C" {
 #include "pcc_hermite.h"
 #include "pcc_plan_sign.h"
 #include "pcc_plan_signature_t.h"
+#include "pcc_plan_arm.h"
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_player.h"
 #include "pcc_plan_store.h"
@@ -420,9 +421,7 @@ PlanExportInfo WritePlan(const std::string& path, const Model& model, const Task
     h.utime = std::chrono::duration_cast<std::chrono::microseconds>(
                   std::chrono::system_clock::now().time_since_epoch()).count();
     h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
-    std::strncpy(reinterpret_cast<char*>(h.arm_name), model.arm_name().c_str(), sizeof h.arm_name - 1);
-    h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&arm));
-    h.n_joints = n_p;
+    pcc_plan_header_set_arm(&h, &arm, model.arm_name().c_str());
     h.m_p = model.m_p();
     h.n_q = n;
     h.m_x = m;

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <sstream>
+
 #include "model/errors.h"
 #include "model/yaml_fields.h"
 
@@ -128,6 +130,46 @@ RuntimeSpec ParseRuntime(const YAML::Node& n, int n_p) {
   return rt;
 }
 
+std::string Num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// What the runtime section says about the arm must hold for the arm's kinematics and limits.
+// Task coordinates are checked when the file names them (the default is reported by check-arm).
+void CheckRuntimeAgainstArm(const ArmFile& f, const YAML::Node& runtime) {
+  const pcc_arm_t& arm = f.arm.arm;
+  const RuntimeSpec& rt = f.runtime;
+  const int n_p = arm.n_joints, n_q = 2 * n_p, m_x = pcc_task_m(rt.m_p);
+  if (runtime && runtime["coordinates"] && n_q <= m_x) {
+    Fail("runtime.coordinates", std::string(rt.m_p == 2 ? "particle" : "general") + " tasks have " +
+                                    std::to_string(m_x) + " task coordinates, the arm's " + std::to_string(n_p) +
+                                    " joints give " + std::to_string(n_q) +
+                                    " joint coordinates: no redundancy (needs at least " +
+                                    std::to_string(m_x / 2 + 1) + " joints)");
+  }
+  for (int i = 0; i < n_p; ++i) {
+    // the primary motor sets the link angle through the spring: it must reach every allowed angle
+    const bool finite = std::isfinite(arm.qp_min[i]) && std::isfinite(arm.qp_max[i]);
+    if (finite && (arm.qp_min[i] < rt.primary_min || arm.qp_max[i] > rt.primary_max)) {
+      Fail("runtime.actuator.primary", "[" + Num(rt.primary_min) + ", " + Num(rt.primary_max) +
+                                           "] does not hold joint " + std::to_string(i + 1) + "'s limits [" +
+                                           Num(arm.qp_min[i]) + ", " + Num(arm.qp_max[i]) + "] (arm.joint_limits)");
+    }
+  }
+  const InputLimitsSpec& lim = rt.input_limits;
+  const std::string w = "runtime.input_limits.joint_state.rate";
+  if (lim.state_actuator_rate && *lim.state_actuator_rate < rt.actuator_rate) {
+    Fail(w + ".actuator", "must be >= runtime.actuator.rate " + Num(rt.actuator_rate) + ", got " +
+                              Num(*lim.state_actuator_rate) + ": states at the commanded speed would be refused");
+  }
+  if (lim.state_angle_rate && std::isfinite(rt.angle_rate) && *lim.state_angle_rate < rt.angle_rate) {
+    Fail(w + ".angle", "must be >= runtime.joint_rate.angle " + Num(rt.angle_rate) + ", got " +
+                           Num(*lim.state_angle_rate) + ": states at the commanded speed would be refused");
+  }
+}
+
 ArmFile Parse(const YAML::Node& root) {
   CheckKeys(root, "arm file", {"arm", "runtime"});
   ArmFile f;
@@ -140,6 +182,7 @@ ArmFile Parse(const YAML::Node& root) {
     }
   }
   f.runtime = ParseRuntime(root["runtime"], n_p);
+  CheckRuntimeAgainstArm(f, root["runtime"]);
   (void)Model(f.arm.arm, f.runtime.m_p, f.arm.name);  // the core's own checks of the arm
   return f;
 }

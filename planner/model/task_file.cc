@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "model/arm_file.h"
 #include "model/errors.h"
 #include "model/yaml_fields.h"
 
@@ -216,14 +217,32 @@ void ParseInitial(const YAML::Node& n, TaskSpec* spec, int n_q) {
   }
 }
 
+// A path of a task file's {file: PATH}, relative to the task file's folder.
+std::string NextToTask(const YAML::Node& n, const std::string& origin) {
+  std::filesystem::path file = n.as<std::string>();
+  if (file.is_relative()) file = std::filesystem::path(origin).parent_path() / file;
+  return file.lexically_normal().string();
+}
+
+// `arm:` is {file: PATH}, an arm file (docs/arm_format.md) whose arm section is the task's, or
+// the arm itself.
+ArmSpec ParseTaskArm(const YAML::Node& n, const std::string& origin, bool kinematic_only, std::string* arm_file) {
+  if (!(n.IsMap() && n["file"])) return ParseArm(n, kinematic_only);
+  CheckKeys(n, "arm", {"file"});
+  *arm_file = NextToTask(n["file"], origin);
+  try {
+    return LoadArmFile(*arm_file).arm;
+  } catch (const InputError& e) {
+    Fail("arm.file", e.what());
+  }
+}
+
 // `environment:` is {file: PATH} (relative to the task file's folder) or the environment itself.
 void ParseTaskEnvironment(const YAML::Node& n, const std::string& origin, TaskSpec* spec) {
   if (n.IsMap() && n["file"]) {
     CheckKeys(n, "environment", {"file"});
-    std::filesystem::path file = n["file"].as<std::string>();
-    if (file.is_relative()) file = std::filesystem::path(origin).parent_path() / file;
     try {
-      SetEnvironmentFile(spec, file.lexically_normal().string());
+      SetEnvironmentFile(spec, NextToTask(n["file"], origin));
     } catch (const InputError& e) {
       Fail("environment.file", e.what());
     }
@@ -244,7 +263,7 @@ TaskSpec Parse(const YAML::Node& root, const std::string& origin) {
   else if (coords == "general" || coords == "general-kinematic") spec.m_p = 3;
   else Fail("task.coordinates", "expected particle, general, particle-kinematic or general-kinematic, got '" + coords + "'");
   spec.kinematic_only = coords.find("-kinematic") != std::string::npos;
-  ArmSpec arm = ParseArm(Require(root, "arm", "task file"), spec.kinematic_only);
+  ArmSpec arm = ParseTaskArm(Require(root, "arm", "task file"), origin, spec.kinematic_only, &spec.arm_file);
   spec.arm_name = std::move(arm.name);
   spec.arm = arm.arm;
   spec.transmission = std::move(arm.transmission);

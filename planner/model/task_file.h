@@ -65,6 +65,7 @@ struct TaskSpec {
   std::string name;
   std::string arm_name;
   pcc_arm_t arm{};
+  std::string arm_file;  // `arm: {file: PATH}`: the arm file it came from; empty when inline
   int m_p = 2;
   bool kinematic_only = false;  // coordinates particle-kinematic / general-kinematic: no compliance
   VectorXd transmission;        // per joint, phi_i = rho_i q_i (kinematic-only arms)

@@ -15,6 +15,7 @@
 extern "C" {
 #include "pcc_compliance.h"
 #include "pcc_crc32.h"
+#include "pcc_plan_arm.h"
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_knot_t.h"
 #include "pcc_plan_player.h"
@@ -149,9 +150,7 @@ inline pcc_plan_header_t Header(const PlanShape& p) {
   const pcc_rt_config_t& cfg = Arm();
   pcc_plan_header_t h{};
   h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
-  std::snprintf(reinterpret_cast<char*>(h.arm_name), sizeof h.arm_name, "%s", cfg.name);
-  h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&cfg.arm));
-  h.n_joints = cfg.arm.n_joints;
+  pcc_plan_header_set_arm(&h, &cfg.arm, cfg.name);
   h.m_p = cfg.tick.m_p;
   h.n_q = 2 * cfg.arm.n_joints;
   h.m_x = pcc_task_m(cfg.tick.m_p);

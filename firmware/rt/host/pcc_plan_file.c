@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "pcc_channels.h"
+#include "pcc_plan_arm.h"
 
 static int load(pcc_plan_store_t *st, const char *path, pcc_plan_verify_t *verify) {
   if (st == 0 || path == 0) return PCC_RT_ERR_ARG;
@@ -35,6 +36,9 @@ static int load(pcc_plan_store_t *st, const char *path, pcc_plan_verify_t *verif
     } else if (events == 0) {
       if (strcmp(ch, "PCC_PLAN_HEADER") == 0) {
         err = pcc_plan_store_header(st, ev->data, ev->datalen);
+        if (err == PCC_RT_ERR_ARM) {
+          pcc_plan_arm_explain(st->why, (int)sizeof st->why, ev->data, ev->datalen, st->arm, st->arm_name);
+        }
       } else {
         snprintf(st->why, sizeof st->why, "plan: first event is on '%s', not PCC_PLAN_HEADER", shown);
         err = PCC_RT_ERR_DECODE;

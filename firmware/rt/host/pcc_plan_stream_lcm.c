@@ -9,6 +9,9 @@
 
 #include "pcc_plan_stream_lcm.h"
 
+#include "pcc_channels.h"
+#include "pcc_plan_arm.h"
+
 enum {
   /* LCM's default of 30 waiting messages per subscription: a receiver descheduled for a while
    * would drop knots. The ring refuses what it cannot hold anyway. */
@@ -31,6 +34,10 @@ static void on_frame(const lcm_recv_buf_t *rbuf, const char *channel, void *user
     if (r == PCC_VERIFY_TAKEN) return;
   }
   pcc_plan_stream_frame(sl->ps, channel, rbuf->data, (int)rbuf->data_size);
+  if (sl->ps->state == PCC_STREAM_FAILED && sl->ps->err == PCC_RT_ERR_ARM && strcmp(channel, PCC_CH_PLAN_HEADER) == 0) {
+    pcc_plan_arm_explain(sl->ps->why, (int)sizeof sl->ps->why, rbuf->data, (int)rbuf->data_size, sl->ps->store->arm,
+                         sl->ps->store->arm_name);
+  }
 }
 
 static int64_t now_ms(void) {

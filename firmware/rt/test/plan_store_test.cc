@@ -13,6 +13,7 @@
 
 extern "C" {
 #include "pcc_crc32.h"
+#include "pcc_plan_arm.h"
 #include "pcc_plan_header_t.h"
 #include "pcc_plan_knot_t.h"
 }
@@ -37,9 +38,7 @@ std::vector<uint8_t> EncodeKnot(int64_t index, double s, const std::vector<doubl
 pcc_plan_header_t Header(const RtFixture& fx, int knots) {
   pcc_plan_header_t h{};
   h.format_version = PCC_PLAN_HEADER_T_FORMAT_VERSION;
-  std::snprintf(reinterpret_cast<char*>(h.arm_name), sizeof h.arm_name, "%s", fx.cfg.name);
-  h.arm_crc32 = static_cast<int32_t>(pcc_arm_crc32(&fx.cfg.arm));
-  h.n_joints = 3;
+  pcc_plan_header_set_arm(&h, &fx.cfg.arm, fx.cfg.name);
   h.m_p = 2;
   h.n_q = 6;
   h.m_x = 5;
@@ -172,6 +171,29 @@ TEST(PlanStore, HeaderChecksSayWhatIsWrong) {
   h = Header(fx, 2);
   h.dt_us = 500;
   refused(h, PCC_RT_ERR_RATE, "plan: checked for a 500 us tick, the runtime ticks every 1000 us");
+  // made for another arm: the store decides by name and CRC, the host's loaders name the field
+  pcc_arm_t other = fx.cfg.arm;
+  other.link_length[1] = 0.44;
+  h = Header(fx, 2);
+  pcc_plan_header_set_arm(&h, &other, "my-arm");
+  char crcs[96];
+  std::snprintf(crcs, sizeof crcs, "(crc %08x), the runtime's arm is 'anthropomorphic-3r' (crc %08x)",
+                pcc_arm_crc32(&other), pcc_arm_crc32(&fx.cfg.arm));
+  const std::string another = std::string("plan: made for arm 'my-arm' ") + crcs;
+  refused(h, PCC_RT_ERR_ARM, another);
+  pcc_plan_store_t st;
+  pcc_plan_store_init(&st, &fx.cfg.arm, fx.cfg.name, 2, 1000, pool.data(), pool.size());
+  const std::vector<uint8_t> b = Encode(h);
+  ASSERT_EQ(pcc_plan_store_header(&st, b.data(), static_cast<int>(b.size())), PCC_RT_ERR_ARM);
+  pcc_plan_arm_explain(st.why, sizeof st.why, b.data(), static_cast<int>(b.size()), st.arm, st.arm_name);
+  EXPECT_EQ(std::string(st.why), another + ": link 2 length: plan 0.44, arm file 0.43");
+  // a damaged arm block on a plan of this arm is not a refusal: name and CRC decide
+  h = Header(fx, 2);
+  h.arm_qc_max[0] = 11.0;
+  const std::vector<uint8_t> d = Encode(h);
+  std::vector<double> room(4 * 34);
+  pcc_plan_store_init(&st, &fx.cfg.arm, fx.cfg.name, 2, 1000, room.data(), room.size());
+  EXPECT_EQ(pcc_plan_store_header(&st, d.data(), static_cast<int>(d.size())), PCC_RT_OK) << st.why;
 }
 
 TEST(PlanStore, KnotChecksSayWhatIsWrong) {

@@ -64,14 +64,12 @@ runtime:
 
   ASSERT_EQ(Parse(kArm + R"(
 runtime:
-  coordinates: general
   criterion: joint
   gain: 50
   joint_rate: {angle: 2, compliance: 3}
   actuator: {primary: [-pi, pi], rate: 4}
   dynamics: {link_inertia: [0.5, 0.25], joint_damping: 0.05, actuator_time_constant: 0.005}
 )", &cfg, &why), PCC_RT_OK) << why;
-  EXPECT_EQ(cfg.tick.m_p, 3);
   EXPECT_EQ(cfg.tick.weight, PCC_TICK_W_JOINT);
   EXPECT_EQ(cfg.tick.gain, 50.0);
   EXPECT_EQ(cfg.tick.qd_max[1], 2.0);
@@ -84,6 +82,11 @@ runtime:
   EXPECT_EQ(cfg.tick.inertia.inertia[1], 0.25);
   EXPECT_EQ(cfg.tick.joint_damping, 0.05);
   EXPECT_EQ(cfg.tick.actuator_lag_s, 0.005);
+  // general coordinates (x, y, psi and the 3 x 3 compliance) need five joints
+  ASSERT_EQ(Parse("arm: {links: [{length: 0.2}, {length: 0.2}, {length: 0.2}, {length: 0.2}, {length: 0.2}],"
+                  " vsa: {profile: linear, phi: [0, 1], compliance: [0.01, 1]}}\nruntime: {coordinates: general}",
+                  &cfg, &why), PCC_RT_OK) << why;
+  EXPECT_EQ(cfg.tick.m_p, 3);
 
   ASSERT_EQ(Parse(kArm + "runtime: {dynamics: {link_mass: [1.2, 1]}, feedforward: static}", &cfg, &why),
             PCC_RT_OK) << why;
@@ -105,6 +108,9 @@ TEST(RtArmFile, RefusesWithOneLineNamingTheKey) {
        "t.yaml: arm.vsa.phi: limits need min < max"},
       {kArm + "runtime: {gain: -1}", "t.yaml: runtime.gain: must be >= 0, got -1"},
       {kArm + "runtime: {coordinates: spatial}", "t.yaml: runtime.coordinates: expected particle or general, got 'spatial'"},
+      {kArm + "runtime: {coordinates: general}",
+       "t.yaml: runtime.coordinates: general tasks have 9 task coordinates, the arm's 2 joints give 4 joint coordinates:"
+       " no redundancy (needs at least 5 joints)"},
       {kArm + "runtime: {criterion: {diagonal: [1, 1, 1, 1]}}", "t.yaml: runtime.criterion: expected a word"},
       {kArm + "runtime: {joint_rate: {angle: 0}}", "t.yaml: runtime.joint_rate.angle: must be > 0, got 0"},
       {kArm + "runtime: {actuator: {primary: [1, -1]}}", "t.yaml: runtime.actuator.primary: limits need min < max"},

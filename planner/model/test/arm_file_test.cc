@@ -2,8 +2,12 @@
 // defaults and checks, one-line messages with key paths.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "model/arm_file.h"
 #include "model/errors.h"
+#include "model/yaml_fields.h"
 
 namespace pcc {
 namespace {
@@ -95,6 +99,63 @@ TEST(ArmFile, RejectsBadInputWithOneClearLine) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "/nonexistent/arm.yaml: cannot open");
   }
+}
+
+TEST(ArmFile, ARuntimeSectionThatContradictsTheArmIsRefused) {
+  const std::string arm = "arm: {links: [{length: 0.5}, {length: 0.3}, {length: 0.2}], joint_limits: {min: [-3, -3, -3],"
+                          " max: [3, 3, 3.5]}, vsa: {profile: exponential, phi: [0, pi/2], compliance: [0.001, 10]}}\n";
+  EXPECT_EQ(Message(arm), "");
+  EXPECT_EQ(Message(arm + "runtime: {coordinates: general}"),
+            "a.yaml: runtime.coordinates: general tasks have 9 task coordinates, the arm's 3 joints give 6 joint "
+            "coordinates: no redundancy (needs at least 5 joints)");
+  EXPECT_EQ(Message(arm + "runtime: {actuator: {primary: [-3.2, 3.2]}}"),
+            "a.yaml: runtime.actuator.primary: [-3.2, 3.2] does not hold joint 3's limits [-3, 3.5] (arm.joint_limits)");
+  EXPECT_EQ(Message(arm + "runtime: {actuator: {primary: [-3.5, 3.5]}}"), "");
+  EXPECT_EQ(Message(arm + "runtime: {actuator: {rate: 20}, input_limits: {joint_state: {rate: {actuator: 19}}}}"),
+            "a.yaml: runtime.input_limits.joint_state.rate.actuator: must be >= runtime.actuator.rate 20, got 19: "
+            "states at the commanded speed would be refused");
+  EXPECT_EQ(Message(arm + "runtime: {joint_rate: {angle: 10}, input_limits: {joint_state: {rate: {angle: 5}}}}"),
+            "a.yaml: runtime.input_limits.joint_state.rate.angle: must be >= runtime.joint_rate.angle 10, got 5: "
+            "states at the commanded speed would be refused");
+  EXPECT_EQ(Message(arm + "runtime: {actuator: {rate: 20}, input_limits: {joint_state: {rate: {actuator: 20}}}}"), "");
+}
+
+// `arm: {file: PATH}` in a task: the arm file's arm section, exactly as if written inline.
+TEST(ArmFile, ATaskNamesItsArmFile) {
+  const std::string dir = (std::filesystem::path(::testing::TempDir()) / "pcc_task_arm_file").lexically_normal().string();
+  std::filesystem::create_directories(dir + "/arms");
+  std::filesystem::copy_file(PCC_SOURCE_DIR "/arms/anthropomorphic_3r.yaml", dir + "/arms/a.yaml",
+                             std::filesystem::copy_options::overwrite_existing);
+  std::string inline_task = yaml_fields::ReadText(PCC_SOURCE_DIR "/tasks/block_3r.yaml");
+  const size_t begin = inline_task.find("\narm:\n") + 1, end = inline_task.find("\ntask:\n") + 1;
+  ASSERT_LT(begin, end);
+  auto task_with = [&](const std::string& arm_line) {
+    std::string t = inline_task;
+    t.replace(begin, end - begin, arm_line + "\n");
+    std::ofstream(dir + "/task.yaml") << t;
+    return dir + "/task.yaml";
+  };
+  const TaskSpec ref = LoadTaskFile(PCC_SOURCE_DIR "/tasks/block_3r.yaml");
+  const TaskSpec t = LoadTaskFile(task_with("arm: {file: arms/a.yaml}"));  // relative to the task's folder
+  EXPECT_EQ(t.arm_name, ref.arm_name);
+  EXPECT_EQ(Crc(t.arm), Crc(ref.arm));
+  EXPECT_EQ(t.arm_file, dir + "/arms/a.yaml");
+  EXPECT_TRUE(ref.arm_file.empty());
+  auto message = [&](const std::string& arm_line) {
+    try {
+      LoadTaskFile(task_with(arm_line));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string task = dir + "/task.yaml";
+  EXPECT_EQ(message("arm: {file: arms/a.yaml, name: x}"), task + ": arm: unknown key 'name' (allowed: file)");
+  EXPECT_EQ(message("arm: {file: arms/none.yaml}"), task + ": arm.file: " + dir + "/arms/none.yaml: cannot open");
+  std::ofstream(dir + "/arms/bad.yaml") << "arm: {links: [{length: 0}], vsa: {profile: linear, phi: [0, 1], "
+                                           "compliance: [0, 1]}}\n";
+  EXPECT_EQ(message("arm: {file: arms/bad.yaml}"),
+            task + ": arm.file: " + dir + "/arms/bad.yaml: arm.links[0].length: must be > 0, got 0");
 }
 
 }  // namespace
