@@ -136,7 +136,8 @@ int pcc_plan_header_check_arm(const pcc_plan_header_t *h, const pcc_arm_t *arm, 
   }
   const int err = first_difference(&p, arm, why, cap);
   if (err != PCC_RT_OK) return err;
-  if (strncmp((const char *)h->arm_name, name, sizeof h->arm_name) != 0) {
+  /* as the plan store compares them: both cut to the 31 characters the header holds */
+  if (strncmp((const char *)h->arm_name, name, sizeof h->arm_name - 1u) != 0) {
     (void)snprintf(why, (size_t)cap, "the same parameters, another name");
     return PCC_RT_ERR_ARM;
   }

@@ -52,6 +52,8 @@ TEST(PlanArm, TheBlockReadsBackAsTheArm) {
   const std::string long_name(40, 'x');
   pcc_plan_header_set_arm(&h, &fx.cfg.arm, long_name.c_str());
   EXPECT_EQ(std::string(reinterpret_cast<const char*>(h.arm_name)), long_name.substr(0, 31));
+  EXPECT_EQ(Check(h, fx.cfg.arm, long_name.c_str(), &err), "");
+  EXPECT_EQ(Check(h, fx.cfg.arm, long_name.substr(0, 30).c_str(), &err), "the same parameters, another name");
 }
 
 TEST(PlanArm, EveryFieldThatDiffersIsNamed) {
