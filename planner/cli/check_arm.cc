@@ -5,8 +5,10 @@
 #include <sstream>
 #include <string>
 
+#include "cli/cli_args.h"
 #include "cli/output_files.h"
 #include "model/errors.h"
+#include "model/model.h"
 
 extern "C" {
 #include "pcc_can_load.h"
@@ -15,7 +17,7 @@ extern "C" {
 namespace pcc {
 namespace {
 
-const char kUsage[] = R"(usage: pcc-plan check-arm ARM.yaml [--rate HZ] [--summary FILE.json]
+const char kCheckArmUsage[] = R"(usage: pcc-plan check-arm ARM.yaml [--rate HZ] [--summary FILE.json]
 
 Validates an arm file (docs/arm_format.md) as pcc-rt --arm and pcc-sim --arm read it, and prints
 what follows from it: reach, the degrees of redundancy of every task kind and the modes that
@@ -51,10 +53,8 @@ std::string Percent(double load) {
 nlohmann::json Redundancy(int n_q, int m_x) {
   const int k = n_q - m_x;
   nlohmann::json modes = nlohmann::json::array();
-  if (k >= 0) modes.push_back("instantaneous");
-  if (k >= 1) modes.push_back("optimize");
-  if (k == 1) {
-    for (const char* m : {"global", "roadmap", "multistart"}) modes.push_back(m);
+  for (Mode m : {Mode::kInstantaneous, Mode::kOptimize, Mode::kGlobal, Mode::kRoadmap, Mode::kMultistart}) {
+    if (ModePlans(m, k)) modes.push_back(ModeName(m));
   }
   return {{"n_q", n_q}, {"m_x", m_x}, {"k", k}, {"modes", modes}};
 }
@@ -84,8 +84,9 @@ nlohmann::json CanLoad(int n_p, double rate_hz, pcc_can_mode_t mode, double data
 }  // namespace
 
 nlohmann::json DeriveArm(const ArmFile& f, double rate_hz) {
-  pcc_arm_t arm = f.arm.arm;
-  if (pcc_arm_init(&arm, nullptr) != PCC_OK) throw InputError(f.file + ": arm: the model core refuses it");  // derives xi
+  // the model derives the VSA constants (xi); the file's checks leave it nothing to refuse
+  const Model model(f.arm.arm, f.runtime.m_p, f.arm.name);
+  const pcc_arm_t& arm = model.arm();
   const RuntimeSpec& rt = f.runtime;
   const int n_p = arm.n_joints;
   nlohmann::json d;
@@ -207,7 +208,7 @@ int RunCheckArm(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) {
     const std::string opt = argv[i];
     if (opt == "--help" || opt == "-h") {
-      std::fputs(kUsage, stdout);
+      std::fputs(kCheckArmUsage, stdout);
       return 0;
     }
     if (opt == "--rate" || opt == "--summary") {

@@ -114,6 +114,18 @@ const char* ModeName(Mode m) {
   return "?";
 }
 
+bool ModePlans(Mode m, int k) {
+  switch (m) {
+    case Mode::kInit:
+    case Mode::kInstantaneous: return k >= 0;
+    case Mode::kOptimize: return k >= 1;
+    case Mode::kGlobal:
+    case Mode::kRoadmap:
+    case Mode::kMultistart: return k == 1;
+  }
+  return false;
+}
+
 namespace {
 
 Mode ParseMode(const std::string& s) {

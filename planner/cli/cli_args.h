@@ -12,6 +12,9 @@ namespace pcc {
 enum class Mode { kInit, kInstantaneous, kGlobal, kRoadmap, kMultistart, kOptimize };
 // The mode as on the command line: the summary's "mode" and the messages.
 const char* ModeName(Mode m);
+// Whether a mode plans tasks of k = n - m degrees of redundancy: init and instantaneous k >= 0
+// (the velocity solver needs n >= m), optimize k >= 1, roadmap, global and multistart k = 1.
+bool ModePlans(Mode m, int k);
 
 struct Args {
   Mode mode = Mode::kInstantaneous;

@@ -68,7 +68,7 @@ pcc::RoadmapOptions RoadmapOptionsOf(const pcc::TaskSpec& spec) {
 }
 
 void RequireOneRedundancy(const Args& args, const pcc::Model& model) {
-  if (model.n() - model.m() != 1) {
+  if (!pcc::ModePlans(args.mode, model.n() - model.m())) {
     throw pcc::InputError(args.task + ": " + ModeName(args.mode) + ": expected one degree of redundancy (n - m = 1), got n - m = " +
                           std::to_string(model.n() - model.m()) + " (n = " + std::to_string(model.n()) + ", m = " +
                           std::to_string(model.m()) + ")");
@@ -395,7 +395,7 @@ void NoteMultistart(const Args& args, const pcc::TaskSpec& spec, const pcc::Mult
 // multistart: every start planned and deformed; the best local optimum is the result.
 void PlanMultistartMode(const Args& args, const pcc::TaskSpec& spec, const pcc::Model& model,
                         const pcc::VelocitySolver& solver, pcc::InitialResult* init, Planned* p) {
-  if (model.n() - model.m() != 1) {
+  if (!pcc::ModePlans(Mode::kMultistart, model.n() - model.m())) {
     throw pcc::InputError(args.task + ": multistart needs one degree of redundancy, got n - m = " +
                           std::to_string(model.n() - model.m()));
   }
@@ -763,7 +763,7 @@ int Run(const Args& args) {
   ApplyOverrides(args, &spec);
   const pcc::Model model = TaskModel(args, spec);
   // before the start, whose solver needs n >= m too
-  if (const int dor = model.n() - model.m(); args.mode == Mode::kOptimize && dor < 1) {
+  if (const int dor = model.n() - model.m(); args.mode == Mode::kOptimize && !pcc::ModePlans(args.mode, dor)) {
     throw pcc::InputError(args.task + ": optimize: expected redundancy n - m >= 1, got n - m = " + std::to_string(dor));
   }
   pcc::InitialResult init = TaskStart(args, spec, model);
